@@ -1,0 +1,5 @@
+file(GLOB cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)
+if(cli_sources)
+  add_executable(twopass ${cli_sources})
+  target_link_libraries(twopass PRIVATE twopass_gltf twopass_path_tracer twopass_pass1 twopass_image TBB::tbb Threads::Threads)
+endif()

@@ -1,0 +1,3 @@
+add_library(twopass_core INTERFACE)
+target_include_directories(twopass_core INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(twopass_core INTERFACE twopass_warnings)

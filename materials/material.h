@@ -1,0 +1,30 @@
+// The material model of METHOD.md section 0: Lambertian, ideal mirror, smooth dielectric,
+// each optionally emissive (Lambertian emitter, radiance in W/(m^2 sr)).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/math.h"
+
+namespace twopass {
+
+enum class MaterialKind : uint8_t { Diffuse, Mirror, Dielectric };
+
+struct Material {
+  std::string name;
+  MaterialKind kind = MaterialKind::Diffuse;
+  // Diffuse albedo, mirror reflectance or dielectric tint (linear RGB), times the texture.
+  Rgb baseColor{0.8f};
+  int baseColorTexture = -1;  // index into SceneDescription::textures, -1 for none
+  int baseColorTexCoord = 0;  // which TEXCOORD_n set the texture reads (only 0 is kept)
+  Rgb emission{0.0f};         // emitted radiance, W/(m^2 sr)
+  float ior = 1.5f;           // dielectric index of refraction (outside is 1)
+  // Emitters emit from the front face only (CCW winding) unless double-sided.
+  bool doubleSided = false;
+
+  bool isEmissive() const { return !isBlack(emission); }
+  bool isSpecular() const { return kind != MaterialKind::Diffuse; }
+};
+
+}  // namespace twopass
