@@ -1,0 +1,296 @@
+#include "image/image_output.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+#include "core/error.h"
+
+namespace twopass {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kMetadataPrefix = "twopass:";
+
+std::string lowercaseExtension(const fs::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return extension;
+}
+
+bool isBeautyChannel(const std::string& channel) {
+  return channel == "R" || channel == "G" || channel == "B" || channel == "A";
+}
+
+// The EXR channel name of one channel of a layer (see writeImage in the header).
+std::string fileChannelName(const ImageLayer& layer, const std::string& channel) {
+  if (layer.name.empty()) return channel;
+  if (layer.channels.size() == 1 && channel == layer.name) return channel;
+  return layer.name + "." + channel;
+}
+
+// A malformed RenderedImage is a bug in the renderer, not bad user input.
+void checkImageShape(const RenderedImage& image) {
+  if (image.width <= 0 || image.height <= 0)
+    throw std::invalid_argument("writeImage: empty image " + std::to_string(image.width) + " x " +
+                                std::to_string(image.height));
+  const std::size_t pixelCount = std::size_t(image.width) * std::size_t(image.height);
+  std::set<std::string> fileNames;
+  for (const ImageLayer& layer : image.layers) {
+    if (layer.channels.empty()) throw std::invalid_argument("writeImage: layer '" + layer.name + "' has no channels");
+    if (layer.pixels.size() != pixelCount * layer.channels.size())
+      throw std::invalid_argument("writeImage: layer '" + layer.name + "' holds " +
+                                  std::to_string(layer.pixels.size()) + " values, expected " +
+                                  std::to_string(pixelCount * layer.channels.size()));
+    for (const std::string& channel : layer.channels) {
+      if (channel.empty() || channel.find('.') != std::string::npos)
+        throw std::invalid_argument("writeImage: layer '" + layer.name + "' has channel name '" + channel +
+                                    "' (must be non-empty, without '.')");
+      // A bare channel that is not R/G/B/A would read back as its own layer.
+      if (layer.name.empty() && !isBeautyChannel(channel))
+        throw std::invalid_argument("writeImage: beauty channel '" + channel + "' is not R, G, B or A");
+      if (!layer.name.empty() && isBeautyChannel(fileChannelName(layer, channel)))
+        throw std::invalid_argument("writeImage: layer '" + layer.name + "' would read back as the beauty");
+      if (!fileNames.insert(fileChannelName(layer, channel)).second)
+        throw std::invalid_argument("writeImage: channel '" + fileChannelName(layer, channel) + "' appears twice");
+    }
+  }
+}
+
+// Hidden, unique within this machine, same extension (OIIO chooses the writer by it).
+fs::path temporarySibling(const fs::path& path) {
+  const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
+  const std::size_t thread = std::hash<std::thread::id>{}(std::this_thread::get_id());
+  // Appended piece by piece: `"." + std::string` trips a GCC 12 -Wrestrict false positive.
+  std::string name = ".";
+  name += path.stem().string();
+  name += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(thread % 100000) + "-" +
+          std::to_string(ticks % 1000000000);
+  name += path.extension().string();
+  return path.parent_path() / name;
+}
+
+// Writes `bytes` to a new file `target` and forces them to disk, checking every call: OIIO's
+// PNG writer does not notice a failed write (a full disk would leave a truncated PNG), so
+// images are encoded in memory and the file I/O happens here.
+void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& bytes) {
+  const int descriptor = ::open(target.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (descriptor < 0)
+    throw SystemError("cannot create '" + target.string() + "': " + std::system_category().message(errno));
+  int error = 0;
+  for (std::size_t written = 0; written < bytes.size() && !error;) {
+    const ssize_t count = ::write(descriptor, bytes.data() + written, bytes.size() - written);
+    if (count > 0)
+      written += std::size_t(count);
+    else if (count < 0 && errno != EINTR)
+      error = errno;
+    else if (count == 0)
+      error = EIO;
+  }
+  if (!error && ::fsync(descriptor) != 0) error = errno;
+  if (::close(descriptor) != 0 && !error) error = errno;
+  if (error) {
+    ::unlink(target.c_str());  // ours: created above with O_EXCL
+    throw SystemError("cannot write '" + target.string() + "': " + std::system_category().message(error));
+  }
+}
+
+// The writer OIIO picks for `path`'s extension, able to encode into memory.
+std::unique_ptr<OIIO::ImageOutput> createWriter(const fs::path& path) {
+  std::unique_ptr<OIIO::ImageOutput> output = OIIO::ImageOutput::create(path.string());
+  if (!output) throw SystemError("OpenImageIO has no writer for '" + path.string() + "': " + OIIO::geterror());
+  if (!output->supports("ioproxy"))
+    throw SystemError(std::string("OpenImageIO's ") + output->format_name() + " writer cannot encode into memory");
+  return output;
+}
+
+// The file contents of an image: `pixels` (interleaved, of `type`) described by `spec`, in
+// the format of `path`'s extension.
+std::vector<unsigned char> encodeWithOiio(const fs::path& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+                                          const void* pixels) {
+  std::unique_ptr<OIIO::ImageOutput> output = createWriter(path);
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput memory(bytes);
+  if (!output->set_ioproxy(&memory) || !output->open(path.string(), spec))
+    throw SystemError("cannot encode '" + path.string() + "': " + output->geterror());
+  const bool encoded = output->write_image(type, pixels);
+  const bool closed = output->close();
+  if (!encoded || !closed) throw SystemError("cannot encode '" + path.string() + "': " + output->geterror());
+  return bytes;
+}
+
+void addMetadata(OIIO::ImageSpec& spec, const RenderedImage& image) {
+  for (const auto& [key, value] : image.metadata) spec.attribute(kMetadataPrefix + key, value);
+}
+
+// Every layer's channels, interleaved per pixel in layer order.
+std::vector<unsigned char> encodeExr(const RenderedImage& image, const fs::path& path) {
+  std::vector<std::string> names;
+  for (const ImageLayer& layer : image.layers)
+    for (const std::string& channel : layer.channels) names.push_back(fileChannelName(layer, channel));
+  OIIO::ImageSpec spec(image.width, image.height, int(names.size()), OIIO::TypeDesc::FLOAT);
+  spec.channelnames = names;
+  spec.alpha_channel = -1;
+  spec.z_channel = -1;
+  for (std::size_t index = 0; index < names.size(); ++index) {
+    if (names[index] == "A") spec.alpha_channel = int(index);
+    if (names[index] == "Z") spec.z_channel = int(index);
+  }
+  spec.attribute("compression", "zip");
+  addMetadata(spec, image);
+
+  const std::size_t pixelCount = std::size_t(image.width) * std::size_t(image.height);
+  std::vector<float> interleaved(pixelCount * names.size());
+  std::size_t firstChannel = 0;
+  for (const ImageLayer& layer : image.layers) {
+    const std::size_t layerChannels = layer.channels.size();
+    for (std::size_t pixel = 0; pixel < pixelCount; ++pixel)
+      std::copy_n(layer.pixels.data() + pixel * layerChannels, layerChannels,
+                  interleaved.data() + pixel * names.size() + firstChannel);
+    firstChannel += layerChannels;
+  }
+  return encodeWithOiio(path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+}
+
+std::vector<unsigned char> encodePng(const std::vector<std::uint8_t>& codes, const RenderedImage& image,
+                                     const fs::path& path) {
+  OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+  addMetadata(spec, image);
+  return encodeWithOiio(path, spec, OIIO::TypeDesc::UINT8, codes.data());
+}
+
+// Groups EXR channels back into layers (the inverse of fileChannelName).
+std::vector<ImageLayer> layersFromChannels(const std::vector<std::string>& names, const std::vector<float>& pixels,
+                                           std::size_t pixelCount) {
+  struct Placement {
+    std::size_t layer, channelInLayer;
+  };
+  std::vector<ImageLayer> layers{ImageLayer{}};  // the beauty first, dropped below if empty
+  std::vector<Placement> placements;
+  for (const std::string& name : names) {
+    std::string layerName, channel;
+    if (const std::size_t dot = name.rfind('.'); dot != std::string::npos) {
+      layerName = name.substr(0, dot);
+      channel = name.substr(dot + 1);
+    } else {
+      layerName = isBeautyChannel(name) ? "" : name;
+      channel = name;
+    }
+    auto found = std::find_if(layers.begin(), layers.end(), [&](const ImageLayer& l) { return l.name == layerName; });
+    if (found == layers.end()) found = layers.insert(layers.end(), ImageLayer{layerName, {}, {}});
+    found->channels.push_back(channel);
+    placements.push_back({std::size_t(found - layers.begin()), found->channels.size() - 1});
+  }
+  for (ImageLayer& layer : layers) layer.pixels.resize(pixelCount * layer.channels.size());
+  for (std::size_t pixel = 0; pixel < pixelCount; ++pixel)
+    for (std::size_t index = 0; index < names.size(); ++index) {
+      ImageLayer& layer = layers[placements[index].layer];
+      layer.pixels[pixel * layer.channels.size() + placements[index].channelInLayer] =
+          pixels[pixel * names.size() + index];
+    }
+  if (layers.front().channels.empty()) layers.erase(layers.begin());
+  return layers;
+}
+
+// Non-EXR files: the beauty only, grey expanded to RGB.
+ImageLayer beautyFromPicture(const std::vector<float>& pixels, int channelCount, std::size_t pixelCount) {
+  const bool grey = channelCount <= 2;
+  const bool hasAlpha = channelCount == 2 || channelCount >= 4;
+  ImageLayer beauty{"", {"R", "G", "B"}, {}};
+  if (hasAlpha) beauty.channels.push_back("A");
+  const std::size_t stride = beauty.channels.size();
+  beauty.pixels.resize(pixelCount * stride);
+  for (std::size_t pixel = 0; pixel < pixelCount; ++pixel) {
+    const float* source = pixels.data() + pixel * channelCount;
+    float* target = beauty.pixels.data() + pixel * stride;
+    for (int c = 0; c < 3; ++c) target[c] = source[grey ? 0 : c];
+    if (hasAlpha) target[3] = source[grey ? 1 : 3];
+  }
+  return beauty;
+}
+
+}  // namespace
+
+void validateOutputPath(const fs::path& path) {
+  const std::string extension = lowercaseExtension(path);
+  if (extension != ".exr" && extension != ".png")
+    throw InputError("output '" + path.string() + "': unsupported format '" + path.extension().string() +
+                     "' (use .exr or .png)");
+  std::error_code error;
+  if (fs::is_directory(path, error)) throw InputError("output '" + path.string() + "' is a directory");
+  const fs::path directory = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  if (!fs::exists(directory, error))
+    throw InputError("output '" + path.string() + "': directory '" + directory.string() + "' does not exist");
+  if (!fs::is_directory(directory, error))
+    throw InputError("output '" + path.string() + "': '" + directory.string() + "' is not a directory");
+  if (::access(directory.c_str(), W_OK | X_OK) != 0)
+    throw InputError("output '" + path.string() + "': directory '" + directory.string() + "' is not writable");
+  createWriter(path);  // an OIIO lacking the writer fails now, not after the render
+}
+
+void writeImage(const RenderedImage& image, const fs::path& path, const DisplaySettings& display) {
+  validateOutputPath(path);
+  checkImageShape(image);
+  const bool png = lowercaseExtension(path) == ".png";
+  // Everything that can fail on bad input, and the encoding, happen before a file exists.
+  const std::vector<unsigned char> bytes =
+      png ? encodePng(encodeForDisplay(image, display), image, path) : encodeExr(image, path);
+
+  const fs::path temporary = temporarySibling(path);
+  writeFileDurably(temporary, bytes);  // removes its file when it fails
+  std::error_code error;
+  fs::rename(temporary, path, error);  // atomic on POSIX: readers see the old or the new file
+  if (error) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw SystemError("cannot move '" + temporary.string() + "' to '" + path.string() + "': " + error.message());
+  }
+}
+
+RenderedImage readImage(const fs::path& path) {
+  std::error_code error;
+  if (!fs::exists(path, error)) throw InputError("image '" + path.string() + "' does not exist");
+  if (fs::is_directory(path, error)) throw InputError("image '" + path.string() + "' is a directory");
+  std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::open(path.string());
+  if (!input) throw InputError("cannot read image '" + path.string() + "': " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = input->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0)
+    throw InputError("image '" + path.string() + "': unsupported size or channel count");
+
+  const std::size_t pixelCount = std::size_t(spec.width) * std::size_t(spec.height);
+  std::vector<float> pixels(pixelCount * std::size_t(spec.nchannels));
+  if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
+    throw InputError("cannot read the pixels of image '" + path.string() + "': " + input->geterror());
+
+  RenderedImage image;
+  image.width = spec.width;
+  image.height = spec.height;
+  if (std::string(input->format_name()) == "openexr")
+    image.layers = layersFromChannels(spec.channelnames, pixels, pixelCount);
+  else
+    image.layers.push_back(beautyFromPicture(pixels, spec.nchannels, pixelCount));
+  const std::string prefix = kMetadataPrefix;
+  for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
+    const std::string name = attribute.name().string();
+    if (attribute.type() == OIIO::TypeDesc::STRING && name.rfind(prefix, 0) == 0)
+      image.metadata.emplace_back(name.substr(prefix.size()), attribute.get_string());
+  }
+  input->close();
+  return image;
+}
+
+}  // namespace twopass
