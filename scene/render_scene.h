@@ -63,6 +63,14 @@ class RenderScene {
 
   Bounds3 bounds() const { return bounds_; }
 
+  // Where a ray leaving `point` (uses position, triangle, geometricNormal) in `direction`
+  // should start: offsetRayOrigin along the geometric normal, after a small in-plane step
+  // (16 ULPs of the largest coordinate) towards the triangle's centroid. That step matters
+  // near edges far from the world origin: there the rounded hit point can land exactly on
+  // the plane of the neighbouring triangle (a room's wall at a floor edge), and a ray from
+  // it would hit that neighbour at t = 0. Use it for every continuation and shadow ray.
+  Vec3 spawnRayOrigin(const SurfacePoint& point, Vec3 direction) const;
+
  private:
   SceneDescription description_;
   std::vector<Vec3> triangleNormals_;

@@ -1,0 +1,223 @@
+// The light list: powers, choice by power, NEE pdfs, emission sampling for particles.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/rng.h"
+#include "scene/light_sampler.h"
+#include "scene/render_scene.h"
+#include "scene/scene_builder.h"
+
+namespace twopass {
+namespace {
+
+Material emitter(Rgb radiance, bool doubleSided = false) {
+  Material m;
+  m.baseColor = Rgb(0.0f);
+  m.emission = radiance;
+  m.doubleSided = doubleSided;
+  return m;
+}
+
+// Floor (non-emissive) at y = 0 and a 1 x 2 emitter at y = 1 facing down over the corner
+// at the origin (Howell's configuration).
+SceneDescription howellScene(float radiance, bool doubleSided = false) {
+  SceneDescription d;
+  addQuad(d, {-1, 0, -1}, {-1, 0, 3}, {2, 0, 3}, {2, 0, -1}, addMaterial(d, Material{}), "floor");
+  addQuad(d, {1, 1, 0}, {1, 1, 2}, {0, 1, 2}, {0, 1, 0}, addMaterial(d, emitter(Rgb(radiance), doubleSided)), "lamp");
+  return d;
+}
+
+TEST(LightSampler, TrianglePowersArePiLATimesSides) {
+  const RenderScene one(howellScene(3.0f, false));
+  const LightSampler a(one);
+  ASSERT_EQ(a.lightCount(), 2u);  // the lamp's two triangles; the floor does not emit
+  EXPECT_NEAR(a.totalPower().x, kPi * 3.0f * 2.0f, 1e-4f);
+  EXPECT_EQ(a.lightOfTriangle(0), -1);
+  EXPECT_GE(a.lightOfTriangle(2), 0);
+  const RenderScene two(howellScene(3.0f, true));
+  EXPECT_NEAR(LightSampler(two).totalPower().x, 2 * kPi * 3.0f * 2.0f, 1e-4f);
+}
+
+TEST(LightSampler, PunctualPowers) {
+  SceneDescription d = howellScene(0.0f);  // geometry only, no emission
+  PunctualLight point;
+  point.kind = PunctualKind::Point;
+  point.intensity = Rgb(2.0f);
+  PunctualLight spot;
+  spot.kind = PunctualKind::Spot;
+  spot.intensity = Rgb(1.0f);
+  spot.innerConeAngle = 0.3f;
+  spot.outerConeAngle = 0.6f;
+  PunctualLight sun;
+  sun.kind = PunctualKind::Directional;
+  sun.intensity = Rgb(5.0f);
+  d.lights = {point, spot, sun};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_EQ(lights.lightCount(), 3u);
+  EXPECT_NEAR(lights.lights()[0].power.x, 8.0f * kPi, 1e-4f);
+  // Exact integral of the squared ramp: 2 pi (1 - cos inner + (cos inner - cos outer) / 3).
+  const double spotSolidAngle = 2 * kPi * (1 - std::cos(0.3) + (std::cos(0.3) - std::cos(0.6)) / 3);
+  EXPECT_NEAR(lights.lights()[1].power.x, spotSolidAngle, 1e-5);
+  // Numerically: integral of the falloff over the sphere.
+  double integral = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double c = -1 + 2 * (i + 0.5) / n;
+    integral += LightSampler::spotFalloff(float(c), std::cos(0.3f), std::cos(0.6f)) * 2 * kPi * 2.0 / n;
+  }
+  EXPECT_NEAR(integral, spotSolidAngle, 1e-4);
+  // Directional: E times a disk at least as large as the scene's bounding sphere.
+  const double halfDiagonal = 0.5 * length(scene.bounds().diagonal());
+  const double radius = std::sqrt(lights.lights()[2].power.x / (5.0 * kPi));
+  EXPECT_GE(radius, halfDiagonal);
+  EXPECT_LE(radius, 1.02 * halfDiagonal + 0.01);
+}
+
+TEST(LightSampler, ChoosesLightsInProportionToPower) {
+  SceneDescription d = howellScene(1.0f);
+  PunctualLight point;
+  point.kind = PunctualKind::Point;
+  point.position = {0.5f, 0.5f, 0.5f};
+  point.intensity = Rgb(0.5f);  // 2 pi W against the lamp's 2 pi W
+  d.lights = {point};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_EQ(lights.lightCount(), 3u);
+  EXPECT_NEAR(lights.selectionProbability(2), 0.5f, 1e-6f);
+  EXPECT_NEAR(lights.selectionProbability(0) + lights.selectionProbability(1), 0.5f, 1e-6f);
+  int pointChosen = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(1, uint64_t(i), 0);
+    pointChosen += lights.sampleDirect({0.2f, 0.0f, 0.3f}, rng.next1D(), rng.next2D()).light == 2;
+  }
+  EXPECT_NEAR(double(pointChosen) / n, 0.5, 0.005);
+}
+
+TEST(LightSampler, SampleAndPdfAgreeAndIrradianceMatchesHowell) {
+  const float radiance = 2.0f;
+  const RenderScene scene(howellScene(radiance));
+  const LightSampler lights(scene);
+  const Vec3 reference{0, 0, 0};
+  const Vec3 normal{0, 1, 0};
+  double irradiance = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(2, uint64_t(i), 0);
+    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
+    ASSERT_GT(s.pdf, 0.0f);
+    ASSERT_FALSE(s.isDelta);
+    const uint32_t triangle = lights.lights()[s.light].index;
+    ASSERT_NEAR(lights.pdfDirect(triangle, reference, s.position), s.pdf, 1e-4f * s.pdf);
+    irradiance += s.radiance.x * std::max(0.0f, dot(normal, s.direction)) / s.pdf;
+  }
+  irradiance /= n;
+  const double expected = kPi * radiance * 0.167375;
+  EXPECT_NEAR(irradiance, expected, 0.005 * expected);
+}
+
+TEST(LightSampler, OneSidedEmittersAreDarkFromBehind) {
+  const RenderScene scene(howellScene(2.0f));
+  const LightSampler lights(scene);
+  const uint32_t lampTriangle = 2;
+  EXPECT_EQ(lights.emittedRadiance(lampTriangle, {0, -1, 0}).x, 2.0f);
+  EXPECT_EQ(lights.emittedRadiance(lampTriangle, {0, 1, 0}).x, 0.0f);
+  EXPECT_EQ(lights.pdfDirect(lampTriangle, {0.5f, 3, 0.5f}, {0.5f, 1, 0.5f}), 0.0f);
+  const DirectLightSample above = lights.sampleDirect({0.5f, 3, 0.5f}, 0.3f, {0.4f, 0.4f});
+  EXPECT_EQ(above.pdf, 0.0f);
+  EXPECT_EQ(lights.emittedRadiance(0, {0, 1, 0}).x, 0.0f);  // the floor does not emit
+}
+
+TEST(LightSampler, TriangleEmissionIsUniformAndCosineDistributed) {
+  const RenderScene scene(howellScene(1.0f, true));
+  const LightSampler lights(scene);
+  double meanCos = 0;
+  int downwards = 0, nearHalf = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(3, uint64_t(i), 0);
+    const EmissionSample e = lights.sampleEmission(rng.next1D(), rng.next2D(), rng.next2D());
+    ASSERT_NEAR(e.power.x, lights.totalPower().x, 1e-3f);  // one light type: equal power
+    ASSERT_GT(dot(e.normal, e.direction), 0.0f);
+    ASSERT_NEAR(e.position.y, 1.0f, 1e-6f);
+    meanCos += dot(e.normal, e.direction);
+    downwards += e.direction.y < 0;
+    nearHalf += e.position.z < 1.0f;
+  }
+  EXPECT_NEAR(meanCos / n, 2.0 / 3.0, 0.003);  // cosine lobe: E[cos] = 2/3
+  EXPECT_NEAR(double(downwards) / n, 0.5, 0.005);  // double-sided: both sides
+  EXPECT_NEAR(double(nearHalf) / n, 0.5, 0.005);   // uniform over the area
+}
+
+TEST(LightSampler, SpotEmissionFollowsTheFalloff) {
+  SceneDescription d = howellScene(0.0f);
+  PunctualLight spot;
+  spot.kind = PunctualKind::Spot;
+  spot.position = {0, 5, 0};
+  spot.direction = normalize(Vec3(0.2f, -1, 0.1f));
+  spot.intensity = Rgb(1.0f);
+  spot.innerConeAngle = 0.2f;
+  spot.outerConeAngle = 0.5f;
+  d.lights = {spot};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  const float ci = std::cos(0.2f), co = std::cos(0.5f);
+  // Histogram of cos(angle to axis) in 10 bins over [cos outer, 1] against the falloff integral.
+  const int bins = 10, n = 200000;
+  std::vector<double> counts(bins, 0.0);
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(4, uint64_t(i), 0);
+    const EmissionSample e = lights.sampleEmissionFrom(0, rng.next2D(), rng.next2D());
+    ASSERT_NEAR(e.power.x, lights.lights()[0].power.x, 1e-5f);
+    const float c = dot(e.direction, spot.direction);
+    ASSERT_GE(c, co - 1e-5f);
+    counts[std::min(bins - 1, int((c - co) / (1 - co) * bins))] += 1;
+  }
+  for (int b = 0; b < bins; ++b) {
+    double expected = 0;  // integral of the falloff over the bin (in cos), normalized
+    const int steps = 1000;
+    for (int k = 0; k < steps; ++k) {
+      const float c = co + (1 - co) * (b + (k + 0.5f) / steps) / bins;
+      expected += LightSampler::spotFalloff(c, ci, co) * (1 - co) / bins / steps;
+    }
+    expected *= 2 * kPi / lights.lights()[0].power.x * n;
+    EXPECT_NEAR(counts[b], expected, 5 * std::sqrt(expected) + 1) << "bin " << b;
+  }
+}
+
+TEST(LightSampler, DirectionalEmissionDeliversIrradianceTimesArea) {
+  // A 1 x 1 square facing the sun inside a larger scene: the particles hitting it carry E A.
+  SceneDescription d;
+  addQuad(d, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, addMaterial(d, Material{}), "target");
+  addQuad(d, {-3, -3, -2}, {3, -3, -2}, {3, 3, -2}, {-3, 3, -2}, addMaterial(d, Material{}), "far");
+  PunctualLight sun;
+  sun.kind = PunctualKind::Directional;
+  sun.direction = {0, 0, -1};
+  sun.intensity = Rgb(4.0f);
+  d.lights = {sun};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  double delivered = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(5, uint64_t(i), 0);
+    const EmissionSample e = lights.sampleEmissionFrom(0, rng.next2D(), rng.next2D());
+    ASSERT_EQ(e.direction, sun.direction);
+    const auto hit = scene.intersect({e.position, e.direction});
+    if (hit && hit->triangle < 2) delivered += e.power.x / n;
+  }
+  EXPECT_NEAR(delivered, 4.0, 0.04 * 4.0);
+}
+
+TEST(LightSampler, SceneWithoutLights) {
+  const RenderScene scene(howellScene(0.0f));
+  const LightSampler lights(scene);
+  EXPECT_EQ(lights.lightCount(), 0u);
+  EXPECT_EQ(lights.sampleDirect({0, 0, 0}, 0.5f, {0.5f, 0.5f}).pdf, 0.0f);
+}
+
+}  // namespace
+}  // namespace twopass
