@@ -157,9 +157,13 @@ PathRenderResult renderPathTraced(const RenderScene& scene, const Camera& camera
   std::atomic<uint64_t> nonFiniteSamples{0};
   std::atomic<bool> interrupted{false};
   uint32_t completed = 0;
-  // Timed renders start with one sample per pixel and grow passes geometrically, each only
-  // if it is predicted to fit; untimed renders do everything in one pass.
-  uint32_t passSamples = timed ? 1u : maxSamples;
+  // Passes over the whole image start at one sample per pixel and grow geometrically up to
+  // kMaxPassSamples, so an interrupted render is a complete image at a lower sample count
+  // and cancellation is noticed within one tile of one pass. Timed passes run only if they
+  // are predicted to fit. Samples are summed per pixel in index order, so the split into
+  // passes does not change the image.
+  constexpr uint32_t kMaxPassSamples = 64;
+  uint32_t passSamples = 1;
 
   while (completed < maxSamples && passSamples > 0) {
     const uint32_t first = completed, end = completed + passSamples;
@@ -190,12 +194,15 @@ PathRenderResult renderPathTraced(const RenderScene& scene, const Camera& camera
     });
     if (interrupted.load()) break;
     completed = end;
-    if (!timed) break;
+    if (!timed) {
+      passSamples = std::min({maxSamples - completed, completed, kMaxPassSamples});
+      continue;
+    }
     const double used = elapsed();
     const double perSample = used / double(completed);
     const double left = settings.timeBudgetSeconds - used;
     const double fits = perSample > 0 ? std::floor(left / perSample) : double(completed);
-    passSamples = uint32_t(std::clamp(fits, 0.0, double(std::min(completed, maxSamples - completed))));
+    passSamples = uint32_t(std::clamp(fits, 0.0, double(std::min({completed, maxSamples - completed, kMaxPassSamples}))));
   }
 
   PathRenderResult result;

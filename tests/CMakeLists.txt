@@ -19,8 +19,15 @@ twopass_test_suite(gltf twopass_gltf)
 twopass_test_suite(image twopass_image)
 twopass_test_suite(path_tracer twopass_path_tracer twopass_gltf)
 twopass_test_suite(pass1 twopass_pass1 twopass_gltf)
+twopass_test_suite(pass2 twopass_pass2 twopass_path_tracer twopass_gltf)
+# The scene library: every file of scenes/ loads, is lit and renders (scenes/manifest.json).
+twopass_test_suite(scenes twopass_path_tracer twopass_gltf)
 # Command-line tests run build/twopass as a user would (exit codes, messages, outputs).
-twopass_test_suite(cli twopass_core)
+twopass_test_suite(cli twopass_cli)
 if(TARGET test_cli)
   add_dependencies(test_cli twopass)
 endif()
+
+# Every glTF file of scenes/ passes the Khronos validator with zero errors.
+add_test(NAME scenes.khronos_validator COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/validate-scenes.sh)
+set_tests_properties(scenes.khronos_validator PROPERTIES LABELS scenes)

@@ -159,8 +159,10 @@ TEST(PathIntegrator, CancelMidRenderKeepsFinishedTilesNormalised) {
   arena.execute([&] { partial = renderPathTraced(scene, kCornellCamera, smallSettings(4), cancel, progress); });
   EXPECT_TRUE(partial.interrupted);
   EXPECT_EQ(calls.load(), 1);
-  const PathRenderResult full = renderPathTraced(scene, kCornellCamera, smallSettings(4), CancelToken{}, nullptr);
-  // The finished tile (the first 16 x 16 block) equals the full render there; the rest is empty.
+  // Renders proceed in passes starting at one sample per pixel: the tile finished before the
+  // cancellation (the first 16 x 16 block of the first pass) equals a 1-spp render there; the
+  // rest is empty.
+  const PathRenderResult full = renderPathTraced(scene, kCornellCamera, smallSettings(1), CancelToken{}, nullptr);
   const std::vector<float>& p = partial.image.findLayer("")->pixels;
   const std::vector<float>& f = full.image.findLayer("")->pixels;
   size_t rendered = 0;

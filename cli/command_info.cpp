@@ -1,0 +1,115 @@
+// `twopass info SCENE`: what the loader made of a file, and everything it did not support.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "scene/gltf/gltf_loader.h"
+
+namespace twopass::cli {
+namespace {
+
+const char* kindName(MaterialKind kind) {
+  switch (kind) {
+    case MaterialKind::Diffuse: return "diffuse";
+    case MaterialKind::Mirror: return "mirror";
+    case MaterialKind::Dielectric: return "glass";
+  }
+  return "?";
+}
+
+const char* lightKindName(PunctualKind kind) {
+  switch (kind) {
+    case PunctualKind::Point: return "point";
+    case PunctualKind::Spot: return "spot";
+    case PunctualKind::Directional: return "directional";
+  }
+  return "?";
+}
+
+std::string formatVec(Vec3 v) {
+  char text[96];
+  std::snprintf(text, sizeof text, "(%.4g, %.4g, %.4g)", v.x, v.y, v.z);
+  return text;
+}
+
+struct EmitterSummary {
+  size_t triangles = 0;
+  double area = 0;
+  Rgb power{0.0f};  // W per channel
+};
+
+EmitterSummary summarizeEmitters(const SceneDescription& scene) {
+  EmitterSummary summary;
+  const TriangleGeometry& g = scene.geometry;
+  for (size_t t = 0; t < g.triangleCount(); ++t) {
+    const Material& m = scene.materials[g.materialIds[t]];
+    if (!m.isEmissive()) continue;
+    const Vec3 p0 = g.positions[g.indices[3 * t]];
+    const Vec3 p1 = g.positions[g.indices[3 * t + 1]];
+    const Vec3 p2 = g.positions[g.indices[3 * t + 2]];
+    const double area = 0.5 * length(cross(p1 - p0, p2 - p0));
+    ++summary.triangles;
+    summary.area += area;
+    summary.power += m.emission * float(kPi * area * (m.doubleSided ? 2.0 : 1.0));
+  }
+  return summary;
+}
+
+}  // namespace
+
+int runInfo(const InfoOptions& options) {
+  GltfLoadOptions loadOptions;
+  loadOptions.allowExternalFiles = options.allowExternalFiles;
+  const SceneDescription scene = loadGltfScene(options.scene, loadOptions);
+  std::ostream& out = std::cout;
+  out << "scene: " << options.scene.string() << "\n";
+  out << "triangles: " << scene.geometry.triangleCount();
+  if (scene.degenerateTrianglesSkipped) out << " (" << scene.degenerateTrianglesSkipped << " degenerate skipped)";
+  out << "\nobjects: " << scene.objects.size() << "\n";
+
+  size_t kindCounts[3] = {0, 0, 0};
+  for (const Material& m : scene.materials) ++kindCounts[int(m.kind)];
+  out << "materials: " << scene.materials.size() << " (diffuse " << kindCounts[0] << ", mirror " << kindCounts[1]
+      << ", glass " << kindCounts[2] << ")\n";
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    out << "  [" << i << "] " << (m.name.empty() ? "(unnamed)" : m.name) << ": " << kindName(m.kind) << " "
+        << formatVec(m.baseColor);
+    if (m.baseColorTexture >= 0) out << " x texture " << m.baseColorTexture;
+    if (m.kind == MaterialKind::Dielectric) out << " ior " << m.ior;
+    if (m.isEmissive()) out << ", emits " << formatVec(m.emission) << " W/(m^2 sr)" << (m.doubleSided ? " both sides" : "");
+    out << "\n";
+  }
+  out << "textures: " << scene.textures.size() << "\n";
+  for (const Texture& t : scene.textures) out << "  " << t.name << " " << t.width << "x" << t.height << "\n";
+
+  const EmitterSummary emitters = summarizeEmitters(scene);
+  out << "lights: " << emitters.triangles << " emissive triangles (" << emitters.area << " m^2, power "
+      << formatVec(emitters.power) << " W), " << scene.lights.size() << " punctual\n";
+  for (const PunctualLight& l : scene.lights) {
+    out << "  " << lightKindName(l.kind) << " '" << l.name << "' ";
+    if (l.kind != PunctualKind::Directional) out << "at " << formatVec(l.position) << " ";
+    if (l.kind != PunctualKind::Point) out << "towards " << formatVec(l.direction) << " ";
+    out << formatVec(l.intensity) << (l.kind == PunctualKind::Directional ? " W/m^2" : " W/sr");
+    if (l.kind == PunctualKind::Spot)
+      out << ", cone " << l.innerConeAngle * 180 / kPi << ".." << l.outerConeAngle * 180 / kPi << " deg";
+    out << "\n";
+  }
+  out << "cameras: " << scene.cameras.size() << "\n";
+  for (size_t i = 0; i < scene.cameras.size(); ++i) {
+    const Camera& c = scene.cameras[i];
+    out << "  [" << i << "] " << c.name << " at " << formatVec(c.position) << " looking " << formatVec(c.forward)
+        << ", vertical fov " << c.yfov * 180 / kPi << " deg";
+    if (c.aspectRatio > 0) out << ", aspect " << c.aspectRatio;
+    out << "\n";
+  }
+  const Bounds3 bounds = scene.bounds();
+  out << "bounds: " << formatVec(bounds.lower) << " .. " << formatVec(bounds.upper) << "\n";
+  out << "warnings: " << scene.warnings.size() << "\n";
+  for (const std::string& w : scene.warnings) out << "  " << w << "\n";
+  return kExitOk;
+}
+
+}  // namespace twopass::cli

@@ -1,0 +1,13 @@
+// The `twopass` subcommands; each returns the process exit code.
+#pragma once
+
+#include "cli/options.h"
+#include "core/cancel.h"
+
+namespace twopass::cli {
+
+int runRender(const RenderOptions& options, CancelToken& cancel);
+int runInfo(const InfoOptions& options);
+int runCompare(const CompareOptions& options);
+
+}  // namespace twopass::cli

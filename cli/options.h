@@ -1,0 +1,53 @@
+// Command-line parsing for `twopass`: strict (every value checked, unknown flags rejected)
+// so absurd options fail with exit code 1 before any work starts.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace twopass::cli {
+
+struct RenderOptions {
+  std::filesystem::path scene;  // empty -> the default scene shipped in the repository
+  std::string method = "path";
+  std::string camera;  // name or index; empty -> the first camera
+  std::optional<int> samplesPerPixel;
+  double timeBudgetSeconds = 0;  // 0 = no wall-clock limit
+  int threads = 0;               // 0 = all cores
+  int width = 0, height = 0;     // 0 = from the camera's aspect ratio
+  uint64_t seed = 1;
+  int maxDepth = 64;
+  std::vector<std::filesystem::path> outputs;
+  std::string view;
+  float exposureStops = 0;
+  std::filesystem::path ocioConfig;
+  bool allowExternalFiles = false;
+  bool quiet = false;
+};
+
+struct InfoOptions {
+  std::filesystem::path scene;
+  bool allowExternalFiles = false;
+};
+
+struct CompareOptions {
+  std::filesystem::path image;
+  std::filesystem::path reference;
+  bool json = false;
+};
+
+// Parsers throw InputError with a message naming the offending option.
+RenderOptions parseRenderOptions(const std::vector<std::string>& args);
+InfoOptions parseInfoOptions(const std::vector<std::string>& args);
+CompareOptions parseCompareOptions(const std::vector<std::string>& args);
+
+// Checks that a W x H image fits: at most 65536 a side, and its buffers within the
+// machine's physical memory.
+void checkResolution(int width, int height);
+
+std::string usage();
+
+}  // namespace twopass::cli

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs whatever of twopass's Debian 12 packages is missing (idempotent), then configures
+# and builds in Release into build/. Nothing is downloaded except through apt-get and, for
+# the scene validator only, npm (see scripts/validate-scenes.sh).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config git python3
+  libembree-dev libtbb-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+# node and npm run the Khronos glTF validator over scenes/; a machine that already has
+# them (any recent version) keeps its own.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$package")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The pinned Khronos glTF validator (package-lock.json), for the scene-validation test.
+if [ ! -f node_modules/gltf-validator/package.json ]; then
+  npm ci --no-audit --no-fund --silent
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$(nproc)"

@@ -1,0 +1,156 @@
+// The `twopass` command as a user meets it: exit codes, messages naming the problem,
+// outputs written completely or not at all.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_runner.h"
+
+extern char** environ;
+
+namespace twopass::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Cli, NoArgumentsPrintsUsageAndFails) {
+  const auto dir = freshTestDir("no-args");
+  const CommandResult r = runTwopass("", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("usage"), std::string::npos);
+}
+
+TEST(Cli, UnknownCommandFails) {
+  const auto dir = freshTestDir("unknown-command");
+  const CommandResult r = runTwopass("paint", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("unknown command 'paint'"), std::string::npos) << r.err;
+}
+
+TEST(Cli, RendersTinySceneToExrAndPng) {
+  const auto dir = freshTestDir("render-tiny");
+  writeTinyScene(dir);
+  const CommandResult r = runTwopass("render tiny.gltf --spp 4 --resolution 24x16 -o a.exr -o a.png --quiet", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_GT(fs::file_size(dir / "a.exr"), 0u);
+  EXPECT_GT(fs::file_size(dir / "a.png"), 0u);
+  EXPECT_TRUE(r.err.empty()) << "--quiet printed: " << r.err;
+}
+
+struct BadOptionCase {
+  std::string arguments;
+  std::string expectedInMessage;
+};
+
+class CliBadOption : public testing::TestWithParam<BadOptionCase> {};
+
+TEST_P(CliBadOption, FailsWithExitOneNamingTheOptionAndWritesNothing) {
+  const auto dir = freshTestDir("bad-option-" + std::to_string(std::hash<std::string>{}(GetParam().arguments)));
+  writeTinyScene(dir);
+  const CommandResult r = runTwopass("render tiny.gltf -o out.exr " + GetParam().arguments, dir);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find(GetParam().expectedInMessage), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AbsurdOptions, CliBadOption,
+    testing::Values(BadOptionCase{"--spp -1", "--spp"}, BadOptionCase{"--spp 0", "--spp"},
+                    BadOptionCase{"--spp 12abc", "--spp"}, BadOptionCase{"--resolution 0x0", "--resolution"},
+                    BadOptionCase{"--resolution 640", "--resolution"},
+                    BadOptionCase{"--resolution 100000x100000", "--resolution"},
+                    BadOptionCase{"--resolution 60000x60000", "GB"}, BadOptionCase{"--time -5", "--time"},
+                    BadOptionCase{"--time nan", "--time"}, BadOptionCase{"--threads 0", "--threads"},
+                    BadOptionCase{"--max-depth x", "--max-depth"}, BadOptionCase{"--seed", "needs a value"},
+                    BadOptionCase{"--method magic", "--method"}, BadOptionCase{"--frobnicate", "--frobnicate"},
+                    BadOptionCase{"--camera nosuchcamera", "nosuchcamera"},
+                    BadOptionCase{"-o picture.jpg", "picture.jpg"}),
+    [](const testing::TestParamInfo<BadOptionCase>& info) {
+      std::string name;
+      for (char c : info.param.arguments) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return name;
+    });
+
+TEST(Cli, MissingSceneFileIsBadInput) {
+  const auto dir = freshTestDir("missing-scene");
+  const CommandResult r = runTwopass("render does-not-exist.gltf -o out.exr", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("does-not-exist.gltf"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
+TEST(Cli, MalformedJsonNamesLineAndColumn) {
+  const auto dir = freshTestDir("malformed-json");
+  std::ofstream(dir / "broken.gltf") << "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"scenes\": [ ,\n}\n";
+  const CommandResult r = runTwopass("render broken.gltf -o out.exr", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("broken.gltf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3"), std::string::npos) << "no line number in: " << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
+TEST(Cli, FailedRenderLeavesExistingOutputUntouched) {
+  const auto dir = freshTestDir("keep-existing");
+  writeTinyScene(dir);
+  std::ofstream(dir / "out.exr") << "previous image";
+  const CommandResult r = runTwopass("render tiny.gltf --camera missing -o out.exr", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(readText(dir / "out.exr"), "previous image");
+}
+
+TEST(Cli, InfoDescribesTheScene) {
+  const auto dir = freshTestDir("info");
+  writeTinyScene(dir);
+  const CommandResult r = runTwopass("info tiny.gltf", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("triangles: 4"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 emissive triangles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cam"), std::string::npos) << r.out;
+}
+
+TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
+  const auto dir = freshTestDir("compare");
+  writeTinyScene(dir);
+  ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 1 -o one.exr -q", dir).exitCode, 0);
+  ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 2 -o two.exr -q", dir).exitCode, 0);
+  ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --seed 7 -o other.exr -q", dir).exitCode, 0);
+  const CommandResult same = runTwopass("compare one.exr two.exr --json", dir);
+  ASSERT_EQ(same.exitCode, 0) << same.err;
+  EXPECT_NE(same.out.find("\"rmse\": 0"), std::string::npos) << same.out;
+  const CommandResult different = runTwopass("compare other.exr one.exr", dir);
+  ASSERT_EQ(different.exitCode, 0) << different.err;
+  EXPECT_EQ(different.out.find("rmse 0\n"), std::string::npos) << different.out;
+}
+
+TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
+  const auto dir = freshTestDir("interrupt");
+  const auto scene = writeTinyScene(dir);
+  const std::string exe = twopassExecutable().string();
+  const std::string output = (dir / "partial.exr").string();
+  std::vector<std::string> args = {exe, "render", scene.string(), "--spp", "1000000", "--resolution", "64x64",
+                                   "-o", output, "--quiet"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  ASSERT_TRUE(fs::exists(output));
+  EXPECT_GT(fs::file_size(output), 0u);
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_TRUE(entry.path().filename() == "partial.exr" || entry.path().extension() == ".gltf")
+        << "left behind: " << entry.path();
+}
+
+}  // namespace
+}  // namespace twopass::test
