@@ -1,0 +1,413 @@
+#include "pass1_hmcr/element_hierarchy.h"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <numeric>
+
+#include "scene/render_scene.h"
+
+namespace twopass {
+namespace {
+
+uint32_t floatBits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, 4);
+  return b;
+}
+
+// Welds vertices with bit-identical positions, so meshes that repeat vertices per face
+// still expose their shared edges.
+std::vector<uint32_t> weldVertices(const std::vector<Vec3>& positions) {
+  std::vector<uint32_t> order(positions.size());
+  std::iota(order.begin(), order.end(), 0u);
+  auto key = [&](uint32_t i) {
+    const Vec3& p = positions[i];
+    return std::array<uint32_t, 3>{floatBits(p.x), floatBits(p.y), floatBits(p.z)};
+  };
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const auto ka = key(a), kb = key(b);
+    return ka != kb ? ka < kb : a < b;
+  });
+  std::vector<uint32_t> welded(positions.size());
+  for (size_t i = 0; i < order.size(); ++i)
+    welded[order[i]] = (i > 0 && key(order[i]) == key(order[i - 1])) ? welded[order[i - 1]] : order[i];
+  return welded;
+}
+
+// Solves point - origin = u e1 + v e2 in the least-squares sense (the point is on the plane).
+Vec2 planeParameters(Vec3 point, Vec3 origin, Vec3 e1, Vec3 e2) {
+  const Vec3 d = point - origin;
+  const double a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2);
+  const double r1 = dot(e1, d), r2 = dot(e2, d);
+  const double det = a * c - b * b;
+  return {float((c * r1 - b * r2) / det), float((a * r2 - b * r1) / det)};
+}
+
+}  // namespace
+
+void ElementHierarchy::build(const RenderScene& scene, bool useClusters) {
+  buildPatches(scene);
+  elements_.clear();
+  elements_.reserve(patches_.size() * 5 / 4 + 16);
+  backRoots_.assign(patches_.size(), kNoIndex);
+  totalDiffuseArea_ = 0;
+  for (uint32_t p = 0; p < patches_.size(); ++p) {
+    SurfaceElement root;
+    root.o = {0, 0};
+    root.e1 = {1, 0};
+    root.e2 = {0, 1};
+    root.area = patches_[p].area;
+    root.patch = p;
+    elements_.push_back(root);
+    if (patches_[p].diffuse) totalDiffuseArea_ += patches_[p].area;
+  }
+  for (uint32_t p = 0; p < patches_.size(); ++p)
+    if (!isBlack(patches_[p].backExitance)) ensureBackRoot(p);
+  clusters_.clear();
+  clusterPatchOrder_.clear();
+  patchCluster_.clear();
+  if (useClusters) buildClusters();
+}
+
+void ElementHierarchy::buildPatches(const RenderScene& scene) {
+  const TriangleGeometry& g = scene.description().geometry;
+  const size_t triangleCount = g.triangleCount();
+  const std::vector<uint32_t> welded = weldVertices(g.positions);
+  auto vertexOf = [&](size_t t, int k) { return welded[g.indices[3 * t + size_t(k)]]; };
+
+  // Edges sorted by their welded endpoints: an interior edge appears exactly twice.
+  struct EdgeEntry {
+    uint64_t key;
+    uint32_t triangle;
+    uint8_t corner;  // the edge runs from corner to corner + 1
+  };
+  std::vector<EdgeEntry> edges;
+  edges.reserve(triangleCount * 3);
+  for (size_t t = 0; t < triangleCount; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t a = vertexOf(t, k), b = vertexOf(t, (k + 1) % 3);
+      edges.push_back({(std::min(a, b) << 32) | std::max(a, b), uint32_t(t), uint8_t(k)});
+    }
+  std::sort(edges.begin(), edges.end(), [](const EdgeEntry& x, const EdgeEntry& y) {
+    return x.key != y.key ? x.key < y.key : x.triangle < y.triangle;
+  });
+  // neighbour[3t + k]: the unique other triangle on edge k of t (kNoIndex if not unique).
+  std::vector<uint32_t> neighbour(triangleCount * 3, kNoIndex);
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    if (j - i == 2) {
+      neighbour[3 * size_t(edges[i].triangle) + edges[i].corner] = edges[i + 1].triangle;
+      neighbour[3 * size_t(edges[i + 1].triangle) + edges[i + 1].corner] = edges[i].triangle;
+    }
+    i = j;
+  }
+  edges.clear();
+  edges.shrink_to_fit();
+
+  patches_.clear();
+  triangleToPatch_.assign(triangleCount, kNoIndex);
+  auto position = [&](size_t t, int k) { return g.positions[g.indices[3 * t + size_t(k)]]; };
+  for (size_t t = 0; t < triangleCount; ++t) {
+    if (triangleToPatch_[t] != kNoIndex) continue;
+    Patch patch;
+    patch.material = g.materialIds[t];
+    patch.normal = scene.triangleNormal(uint32_t(t));
+    patch.triangles[0] = uint32_t(t);
+    // Try each edge as the diagonal of a parallelogram with its neighbour.
+    for (int k = 0; k < 3 && !patch.isQuad; ++k) {
+      const uint32_t n = neighbour[3 * t + size_t(k)];
+      if (n == kNoIndex || triangleToPatch_[n] != kNoIndex || n == t) continue;
+      if (g.materialIds[n] != g.materialIds[t]) continue;
+      if (dot(scene.triangleNormal(n), patch.normal) < 0.99999f) continue;
+      const Vec3 a = position(t, k), b = position(t, (k + 1) % 3), c = position(t, (k + 2) % 3);
+      // The neighbour's vertex not on the shared edge.
+      int opposite = -1;
+      for (int m = 0; m < 3; ++m) {
+        const uint32_t w = welded[g.indices[3 * size_t(n) + size_t(m)]];
+        if (w != vertexOf(t, k) && w != vertexOf(t, (k + 1) % 3)) opposite = m;
+      }
+      if (opposite < 0) continue;
+      const Vec3 d = g.positions[g.indices[3 * size_t(n) + size_t(opposite)]];
+      const float size = std::max(length(a - b), std::max(length(c - a), length(c - b)));
+      if (length(c + d - a - b) > 1e-5f * size) continue;
+      patch.isQuad = true;
+      patch.triangles[1] = n;
+      patch.origin = c;
+      patch.edge1 = a - c;
+      patch.edge2 = b - c;
+    }
+    if (!patch.isQuad) {
+      patch.origin = position(t, 0);
+      patch.edge1 = position(t, 1) - patch.origin;
+      patch.edge2 = position(t, 2) - patch.origin;
+    }
+    if (dot(cross(patch.edge1, patch.edge2), patch.normal) < 0) std::swap(patch.edge1, patch.edge2);
+    patch.area = scene.triangleArea(uint32_t(t)) + (patch.isQuad ? scene.triangleArea(patch.triangles[1]) : 0.0f);
+
+    const Material& material = scene.description().materials[patch.material];
+    patch.diffuse = !material.isSpecular();
+    if (material.isEmissive()) {
+      patch.frontExitance = material.emission * kPi;
+      if (material.doubleSided) patch.backExitance = patch.frontExitance;
+    }
+    // Area-averaged albedo: textures are averaged over a few points per triangle.
+    if (patch.diffuse) {
+      if (material.baseColorTexture < 0) {
+        patch.albedo = material.baseColor;
+      } else {
+        Rgb sum{0.0f};
+        float weight = 0;
+        for (uint32_t tri : patch.triangles) {
+          if (tri == kNoIndex) continue;
+          static constexpr float kBary[4][2] = {{1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6}, {1.f / 6, 2.f / 3}};
+          for (const auto& bary : kBary) {
+            SurfacePoint sp;
+            sp.triangle = tri;
+            sp.material = patch.material;
+            if (!g.uvs.empty()) {
+              const Vec2 uv0 = g.uvs[g.indices[3 * size_t(tri)]], uv1 = g.uvs[g.indices[3 * size_t(tri) + 1]],
+                         uv2 = g.uvs[g.indices[3 * size_t(tri) + 2]];
+              sp.uv = uv0 * (1 - bary[0] - bary[1]) + uv1 * bary[0] + uv2 * bary[1];
+            }
+            sum += scene.baseColor(sp) * scene.triangleArea(tri);
+            weight += scene.triangleArea(tri);
+          }
+        }
+        patch.albedo = weight > 0 ? sum / weight : material.baseColor;
+      }
+      patch.albedo = min(max(patch.albedo, Rgb(0.0f)), Rgb(1.0f));
+    }
+    const uint32_t index = uint32_t(patches_.size());
+    for (uint32_t tri : patch.triangles)
+      if (tri != kNoIndex) triangleToPatch_[tri] = index;
+    patches_.push_back(patch);
+  }
+  rebuildTriangleMaps(scene);
+}
+
+void ElementHierarchy::rebuildTriangleMaps(const RenderScene& scene) {
+  const TriangleGeometry& g = scene.description().geometry;
+  triangleUvMaps_.assign(g.triangleCount(), TriangleUvMap{});
+  triangleToPatch_.assign(g.triangleCount(), kNoIndex);
+  for (uint32_t p = 0; p < patches_.size(); ++p) {
+    const Patch& patch = patches_[p];
+    for (uint32_t tri : patch.triangles) {
+      if (tri == kNoIndex) continue;
+      triangleToPatch_[tri] = p;
+      Vec2 q[3];
+      for (int k = 0; k < 3; ++k)
+        q[k] = planeParameters(g.positions[g.indices[3 * size_t(tri) + size_t(k)]], patch.origin, patch.edge1,
+                               patch.edge2);
+      triangleUvMaps_[tri] = {q[0], q[1] - q[0], q[2] - q[0]};
+    }
+  }
+}
+
+void ElementHierarchy::buildClusters() {
+  std::vector<uint32_t> members;
+  std::vector<Vec3> centroids(patches_.size());
+  for (uint32_t p = 0; p < patches_.size(); ++p) {
+    const Patch& patch = patches_[p];
+    centroids[p] = patch.origin + (patch.edge1 + patch.edge2) * (patch.isQuad ? 0.5f : 1.0f / 3.0f);
+    if (patch.diffuse) members.push_back(p);
+  }
+  if (members.empty()) return;
+  clusterPatchOrder_ = members;
+  patchCluster_.assign(patches_.size(), kNoIndex);
+  clusters_.push_back(Cluster{0, uint32_t(members.size()), kNoIndex, kNoIndex, 0, 0});
+  // Breadth-first median splits on the longest axis of the centroid bounds; leaves keep
+  // up to four patches so a patch's cluster is a small neighbourhood.
+  constexpr uint32_t kLeafSize = 4;
+  for (uint32_t c = 0; c < clusters_.size(); ++c) {
+    const uint32_t first = clusters_[c].firstPatch, count = clusters_[c].patchCount;
+    if (count <= kLeafSize) continue;
+    Bounds3 bounds;
+    for (uint32_t i = first; i < first + count; ++i) bounds.extend(centroids[clusterPatchOrder_[i]]);
+    const Vec3 extent = bounds.diagonal();
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    const uint32_t half = count / 2;
+    auto begin = clusterPatchOrder_.begin() + first;
+    std::nth_element(begin, begin + half, begin + count, [&](uint32_t a, uint32_t b) {
+      const float ca = centroids[a][axis], cb = centroids[b][axis];
+      return ca != cb ? ca < cb : a < b;
+    });
+    const uint32_t child = uint32_t(clusters_.size());
+    clusters_[c].firstChild = child;
+    clusters_.push_back(Cluster{first, half, c, kNoIndex, 0, 0});
+    clusters_.push_back(Cluster{first + half, count - half, c, kNoIndex, 0, 0});
+  }
+  // Areas and albedos bottom-up (children always follow their parent).
+  for (uint32_t c = uint32_t(clusters_.size()); c-- > 0;) {
+    Cluster& cluster = clusters_[c];
+    if (cluster.firstChild == kNoIndex) {
+      double area = 0, albedo = 0;
+      for (uint32_t i = cluster.firstPatch; i < cluster.firstPatch + cluster.patchCount; ++i) {
+        const Patch& patch = patches_[clusterPatchOrder_[i]];
+        area += patch.area;
+        albedo += patch.area * luminance(patch.albedo);
+        patchCluster_[clusterPatchOrder_[i]] = c;
+      }
+      cluster.area = float(area);
+      cluster.albedoLuminance = area > 0 ? float(albedo / area) : 0.0f;
+    } else {
+      const Cluster& a = clusters_[cluster.firstChild];
+      const Cluster& b = clusters_[cluster.firstChild + 1];
+      cluster.area = a.area + b.area;
+      cluster.albedoLuminance =
+          cluster.area > 0 ? (a.area * a.albedoLuminance + b.area * b.albedoLuminance) / cluster.area : 0.0f;
+    }
+  }
+}
+
+void ElementHierarchy::rebuildClusterMembership() {
+  patchCluster_.assign(patches_.size(), kNoIndex);
+  for (uint32_t c = 0; c < clusters_.size(); ++c)
+    if (clusters_[c].firstChild == kNoIndex)
+      for (uint32_t i = clusters_[c].firstPatch; i < clusters_[c].firstPatch + clusters_[c].patchCount; ++i)
+        patchCluster_[clusterPatchOrder_[i]] = c;
+}
+
+uint32_t ElementHierarchy::ensureBackRoot(uint32_t patch) {
+  if (backRoots_[patch] != kNoIndex) return backRoots_[patch];
+  SurfaceElement root;
+  root.o = {0, 0};
+  root.e1 = {1, 0};
+  root.e2 = {0, 1};
+  root.area = patches_[patch].area;
+  root.patch = patch;
+  root.backSide = 1;
+  backRoots_[patch] = uint32_t(elements_.size());
+  elements_.push_back(root);
+  return backRoots_[patch];
+}
+
+uint32_t ElementHierarchy::subdivide(uint32_t element) {
+  const SurfaceElement parent = elements_[element];
+  const bool isQuad = patches_[parent.patch].isQuad;
+  const uint32_t first = uint32_t(elements_.size());
+  const Vec2 h1 = parent.e1 * 0.5f, h2 = parent.e2 * 0.5f;
+  Vec2 origins[4];
+  Vec2 e1s[4] = {h1, h1, h1, h1}, e2s[4] = {h2, h2, h2, h2};
+  if (isQuad) {
+    // Child index = (s >= 0.5) + 2 (t >= 0.5).
+    origins[0] = parent.o;
+    origins[1] = parent.o + h1;
+    origins[2] = parent.o + h2;
+    origins[3] = parent.o + h1 + h2;
+  } else {
+    // Three corner triangles and the inverted middle one.
+    origins[0] = parent.o;
+    origins[1] = parent.o + h1;
+    origins[2] = parent.o + h2;
+    origins[3] = parent.o + h1 + h2;
+    e1s[3] = h1 * -1.0f;
+    e2s[3] = h2 * -1.0f;
+  }
+  for (int k = 0; k < 4; ++k) {
+    SurfaceElement child;
+    child.o = origins[k];
+    child.e1 = e1s[k];
+    child.e2 = e2s[k];
+    child.area = parent.area * 0.25f;
+    child.patch = parent.patch;
+    child.parent = element;
+    child.level = uint8_t(parent.level + 1);
+    child.backSide = parent.backSide;
+    elements_.push_back(child);
+  }
+  elements_[element].firstChild = first;
+  return first;
+}
+
+int ElementHierarchy::childContaining(bool isQuad, Vec2& st) {
+  if (isQuad) {
+    const int i = st.x >= 0.5f ? 1 : 0, j = st.y >= 0.5f ? 1 : 0;
+    st = {std::min(1.0f, 2 * st.x - float(i)), std::min(1.0f, 2 * st.y - float(j))};
+    return i + 2 * j;
+  }
+  if (st.x >= 0.5f) { st = {std::min(1.0f, 2 * st.x - 1), 2 * st.y}; return 1; }
+  if (st.y >= 0.5f) { st = {2 * st.x, std::min(1.0f, 2 * st.y - 1)}; return 2; }
+  if (st.x + st.y <= 0.5f) { st = {2 * st.x, 2 * st.y}; return 0; }
+  st = {1 - 2 * st.x, 1 - 2 * st.y};
+  return 3;
+}
+
+void ElementHierarchy::descendGeometry(bool isQuad, Vec2& st, Vec2& o, Vec2& e1, Vec2& e2) {
+  const int child = childContaining(isQuad, st);
+  const Vec2 h1 = e1 * 0.5f, h2 = e2 * 0.5f;
+  switch (child) {
+    case 0: break;
+    case 1: o = o + h1; break;
+    case 2: o = o + h2; break;
+    default: o = o + h1 + h2; break;
+  }
+  if (!isQuad && child == 3) {
+    e1 = h1 * -1.0f;
+    e2 = h2 * -1.0f;
+  } else {
+    e1 = h1;
+    e2 = h2;
+  }
+}
+
+Vec2 ElementHierarchy::patchParameters(uint32_t triangle, float b1, float b2) const {
+  const TriangleUvMap& m = triangleUvMaps_[triangle];
+  Vec2 uv = m.q0 + m.d1 * b1 + m.d2 * b2;
+  uv = {std::clamp(uv.x, 0.0f, 1.0f), std::clamp(uv.y, 0.0f, 1.0f)};
+  const Patch& patch = patches_[triangleToPatch_[triangle]];
+  if (!patch.isQuad && uv.x + uv.y > 1.0f) {
+    const float s = uv.x + uv.y;
+    uv = {uv.x / s, uv.y / s};
+  }
+  return uv;
+}
+
+uint32_t ElementHierarchy::leafContaining(uint32_t root, Vec2 uv) const {
+  uint32_t e = root;
+  const bool isQuad = patches_[elements_[root].patch].isQuad;
+  Vec2 st = uv;  // the root's local coordinates are the patch parameters
+  while (!elements_[e].isLeaf()) e = elements_[e].firstChild + uint32_t(childContaining(isQuad, st));
+  return e;
+}
+
+Vec3 ElementHierarchy::elementPoint(uint32_t element, Vec2 st) const {
+  const SurfaceElement& e = elements_[element];
+  const Patch& p = patches_[e.patch];
+  const Vec2 uv = e.o + e.e1 * st.x + e.e2 * st.y;
+  return p.origin + p.edge1 * uv.x + p.edge2 * uv.y;
+}
+
+Vec3 ElementHierarchy::elementNormal(uint32_t element) const {
+  const SurfaceElement& e = elements_[element];
+  const Vec3 n = patches_[e.patch].normal;
+  return e.backSide ? -n : n;
+}
+
+Vec3 ElementHierarchy::elementCentroid(uint32_t element) const {
+  const bool isQuad = patches_[elements_[element].patch].isQuad;
+  return elementPoint(element, isQuad ? Vec2{0.5f, 0.5f} : Vec2{1.0f / 3, 1.0f / 3});
+}
+
+int ElementHierarchy::elementCorners(uint32_t element, Vec3 corners[4]) const {
+  const bool isQuad = patches_[elements_[element].patch].isQuad;
+  corners[0] = elementPoint(element, {0, 0});
+  corners[1] = elementPoint(element, {1, 0});
+  if (isQuad) {
+    corners[2] = elementPoint(element, {1, 1});
+    corners[3] = elementPoint(element, {0, 1});
+    return 4;
+  }
+  corners[2] = elementPoint(element, {0, 1});
+  return 3;
+}
+
+size_t ElementHierarchy::bytesUsed() const {
+  return patches_.capacity() * sizeof(Patch) + elements_.capacity() * sizeof(SurfaceElement) +
+         backRoots_.capacity() * 4 + clusters_.capacity() * sizeof(Cluster) + clusterPatchOrder_.capacity() * 4 +
+         patchCluster_.capacity() * 4 + triangleToPatch_.capacity() * 4 +
+         triangleUvMaps_.capacity() * sizeof(TriangleUvMap);
+}
+
+}  // namespace twopass

@@ -1,0 +1,274 @@
+#include "pass1_hmcr/particle_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/rng.h"
+#include "materials/bsdf.h"
+#include "materials/sampling.h"
+#include "scene/light_sampler.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+namespace {
+
+// How the oracle sees the source: irradiance (luminance) it sends to a receiver at
+// distance d whose normal makes cosReceiver with the path.
+struct SourceModel {
+  enum Kind { Area, Point, Directional } kind = Area;
+  float area = 0;
+  float radianceScale = 0;  // Area: luminance of B_src times cos at the source; Point: I
+};
+
+float irradianceEstimate(const SourceModel& source, float distance, float cosReceiver) {
+  switch (source.kind) {
+    case SourceModel::Area:
+      return source.radianceScale * source.area / (kPi * distance * distance + source.area) * cosReceiver;
+    case SourceModel::Point:
+      return source.radianceScale * cosReceiver / std::max(distance * distance, 1e-12f);
+    case SourceModel::Directional:
+      return source.radianceScale * cosReceiver;
+  }
+  return 0;
+}
+
+// One level of a hierarchy the oracle can stand on: a cluster or a surface element.
+float minArea(const IterationContext& ctx) { return ctx.minArea; }
+
+struct Level {
+  ElementId id;
+  float area = 0;
+  float radiosityLuminance = 0;  // source side: luminance of the shot radiosity (area average)
+};
+
+// The source's chain from the top cluster down to the shooting leaf (front sides go up
+// through the clusters; back sides stop at their root).
+int sourceChain(const IterationContext& ctx, uint32_t leaf, Level* out, int capacity) {
+  const ElementHierarchy& h = *ctx.hierarchy;
+  Level reversed[96];
+  int n = 0;
+  uint32_t e = leaf;
+  while (n < 96) {
+    const SurfaceElement& element = h.elements()[e];
+    reversed[n++] = {ElementId::make(ElementKind::Surface, e), element.area, luminance((*ctx.elementRadiosity)[e])};
+    if (element.parent == kNoIndex) break;
+    e = element.parent;
+  }
+  const SurfaceElement& root = h.elements()[e];
+  if (!root.backSide && ctx.settings->useClusters)
+    for (uint32_t c = h.clusterOfPatch(root.patch); c != kNoIndex && n < 96; c = h.clusters()[c].parent)
+      reversed[n++] = {ElementId::make(ElementKind::Cluster, c), h.clusters()[c].area,
+                       luminance((*ctx.clusterRadiosity)[c])};
+  const int count = std::min(n, capacity);
+  for (int k = 0; k < count; ++k) out[k] = reversed[n - 1 - k];
+  return count;
+}
+
+}  // namespace
+
+ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
+  const ElementHierarchy& h = *ctx.hierarchy;
+  const RenderScene& scene = *ctx.scene;
+  const Pass1Settings& settings = *ctx.settings;
+  RandomStream rng(settings.seed, ctx.iteration, particle);
+  ParticleRecord record;
+
+  // Systematic sampling: particle j takes the source whose cumulative interval holds
+  // (j + offset) / N of the total weight, so every source with p N >= 1 shoots.
+  const double position = (double(particle) + ctx.systematicOffset) / double(ctx.particleCount) * ctx.totalWeight;
+  const std::vector<ShootingSource>& sources = *ctx.sources;
+  auto it = std::upper_bound(sources.begin(), sources.end(), position,
+                             [](double p, const ShootingSource& s) { return p < s.cumulativeWeight; });
+  if (it == sources.end()) it = sources.end() - 1;
+  const ShootingSource& source = *it;
+  const float particleShare = float(ctx.totalWeight / double(ctx.particleCount));
+
+  Ray ray;
+  Rgb power;
+  SourceModel model;
+  float sourceCosine = 1;
+  ElementId sourceId = source.id;
+  if (source.id.kind() == ElementKind::Light) {
+    const LightInfo& light = ctx.lights->lights()[source.id.index()];
+    const Vec2 uPosition = rng.next2D(), uDirection = rng.next2D();
+    const EmissionSample emission = ctx.lights->sampleEmissionFrom(source.id.index(), uPosition, uDirection);
+    power = emission.power * (particleShare / std::max(sumComponents(light.power), 1e-30f));
+    ray.origin = emission.position;
+    ray.direction = emission.direction;
+    const PunctualLight& punctual = scene.description().lights[light.index];
+    if (light.kind == LightKind::Directional) {
+      model.kind = SourceModel::Directional;
+      model.radianceScale = luminance(punctual.intensity);
+    } else {
+      model.kind = SourceModel::Point;
+      float falloff = 1;
+      if (light.kind == LightKind::Spot)
+        falloff = LightSampler::spotFalloff(dot(emission.direction, punctual.direction),
+                                            std::cos(punctual.innerConeAngle), std::cos(punctual.outerConeAngle));
+      model.radianceScale = luminance(punctual.intensity) * falloff;
+    }
+  } else {
+    const uint32_t leaf = source.id.index();
+    const SurfaceElement& element = h.elements()[leaf];
+    Vec2 st = rng.next2D();
+    if (!h.patches()[element.patch].isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
+    const Vec3 sourceNormal = h.elementNormal(leaf);
+    const Vec3 local = sampleCosineHemisphere(rng.next2D());
+    ray.direction = normalize(Frame(sourceNormal).toWorld(local));
+    ray.origin = offsetRayOrigin(h.elementPoint(leaf, st), sourceNormal, ray.direction);
+    power = source.radiosity * (particleShare / std::max(sumComponents(source.radiosity), 1e-30f));
+    model.kind = SourceModel::Area;
+    model.area = element.area;
+    model.radianceScale = luminance(source.radiosity) * std::max(local.z, 0.0f);
+    sourceCosine = std::max(local.z, 0.0f);
+  }
+  const float initialLuminance = std::max(luminance(power), 1e-30f);
+
+  float pathLength = 0;
+  for (int depth = 0;; ++depth) {
+    const std::optional<Hit> hit = scene.intersect(ray);
+    if (!hit) {
+      record.escapedPower += sumComponents(power);
+      return record;
+    }
+    pathLength += hit->t * length(ray.direction);
+    const SurfacePoint point = scene.surfacePoint(ray, *hit);
+    const Material& material = scene.description().materials[point.material];
+    const Vec3 n = point.geometricNormal;
+    const Vec3 d = normalize(ray.direction);
+    if (material.isSpecular()) {
+      if (depth >= settings.maxSpecularDepth) {
+        record.absorbedPower += sumComponents(power);
+        return record;
+      }
+      // The shared BSDF (mirror, Fresnel-sampled dielectric), in flux mode.
+      const Bsdf bsdf(material.kind, scene.baseColor(point), material.ior, point.shadingNormal, n);
+      const float uLobe = rng.next1D();
+      const std::optional<BsdfSample> sample = bsdf.sample(-d, uLobe, rng.next2D(), TransportMode::Importance);
+      if (!sample) {
+        record.absorbedPower += sumComponents(power);
+        return record;
+      }
+      const Rgb next = power * sample->weight;
+      const Vec3 newDirection = sample->direction;
+      record.absorbedPower += sumComponents(power) - sumComponents(next);
+      power = next;
+      record.flags |= 1;  // kLinkSpecular
+      ray.origin = offsetRayOrigin(point.position, n, newDirection);
+      ray.direction = newDirection;
+      ray.tMax = kInfinity;
+      if (isBlack(power)) return record;
+      continue;
+    }
+
+    // Diffuse surface: deposit here.
+    record.power = power;
+    record.patch = h.patchOfTriangle(point.triangle);
+    record.uv = h.patchParameters(point.triangle, hit->b1, hit->b2);
+    record.backSide = point.frontFace ? 0 : 1;
+    const float cosReceiver = std::fabs(dot(d, n));
+    const float attenuation = luminance(power) / initialLuminance;
+    const float budget = settings.eps * ctx.phiMax;
+    const Patch& patch = h.patches()[record.patch];
+
+    // The receiver's chain: clusters (front hits only), then the patch tree, whose depth-k
+    // element has a quarter of the area per level (created later, on demand).
+    uint32_t clusterPath[64];
+    int clusterCount = 0;
+    if (!record.backSide && settings.useClusters) {
+      uint32_t reversed[64];
+      int n = 0;
+      for (uint32_t c = h.clusterOfPatch(record.patch); c != kNoIndex && n < 64; c = h.clusters()[c].parent)
+        reversed[n++] = c;
+      for (int k = 0; k < n; ++k) clusterPath[k] = reversed[n - 1 - k];
+      clusterCount = n;
+    }
+    auto receiverArea = [&](int level) {
+      return level < clusterCount ? h.clusters()[clusterPath[level]].area
+                                  : patch.area * std::ldexp(1.0f, -2 * (level - clusterCount));
+    };
+    auto receiverAlbedo = [&](int level) {
+      return level < clusterCount ? h.clusters()[clusterPath[level]].albedoLuminance : luminance(patch.albedo);
+    };
+    // Source chain (surface sources only; lights are points).
+    Level chain[128];
+    int chainCount = 0;
+    if (source.id.kind() == ElementKind::Surface) chainCount = sourceChain(ctx, source.id.index(), chain, 128);
+
+    // Pairwise descent (hierarchical radiosity's oracle): while the pair would transfer
+    // more than eps Phi_max, refine the side with the larger area, the receiver towards the
+    // hit, the source towards the shooting leaf, down to the minimum area / the leaf.
+    int r = 0, sLevel = 0;
+    float lastTransfer = 0;
+    while (true) {
+      const bool rcvIsCluster = r < clusterCount;
+      const float aR = receiverArea(r);
+      float irradiance;
+      if (chainCount > 0) {
+        const Level& src = chain[sLevel];
+        const bool srcIsCluster = src.id.kind() == ElementKind::Cluster;
+        SourceModel pair = model;
+        pair.area = src.area;
+        pair.radianceScale = src.radiosityLuminance * (srcIsCluster ? 1.0f : sourceCosine);
+        irradiance = irradianceEstimate(pair, pathLength, rcvIsCluster ? 1.0f : cosReceiver);
+      } else {
+        irradiance = irradianceEstimate(model, pathLength, rcvIsCluster ? 1.0f : cosReceiver);
+      }
+      const float transfer = aR * kPi * receiverAlbedo(r) * irradiance * attenuation;
+      lastTransfer = transfer;
+      if (!(transfer >= budget)) break;
+      const bool canRefineReceiver = rcvIsCluster || aR * 0.25f >= minArea(ctx);
+      const bool canRefineSource = sLevel + 1 < chainCount;
+      if (canRefineReceiver && (!canRefineSource || aR >= chain[sLevel].area)) ++r;
+      else if (canRefineSource) ++sLevel;
+      else break;
+    }
+    if (r < clusterCount) {
+      record.cluster = clusterPath[r];
+    } else {
+      int depth = r - clusterCount;
+      // Shadow boundaries: the power oracle does not see visibility. Where the receiving
+      // element's corners are not all visible from this particle's origin, its element
+      // straddles a shadow edge of this source point: go up to kShadowLevels deeper while
+      // the transfer stays above eps Phi_max / 64. Direct light only (particles straight
+      // from an emitter): its shadows are the sharp ones.
+      const bool fromEmitter = source.id.kind() == ElementKind::Light ||
+                               !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance);
+      if (fromEmitter && !(record.flags & 1) && lastTransfer > 0) {
+        constexpr int kShadowLevels = 3;
+        const Vec3 origin = ray.origin;
+        Vec2 o{0, 0}, e1{1, 0}, e2{0, 1}, st = record.uv;
+        for (int k = 0; k < depth; ++k) ElementHierarchy::descendGeometry(patch.isQuad, st, o, e1, e2);
+        float transfer = lastTransfer;
+        for (int extra = 0; extra < kShadowLevels; ++extra) {
+          transfer *= 0.25f;
+          const float childArea = patch.area * std::ldexp(1.0f, -2 * (depth + 1));
+          if (transfer < budget / 64 || childArea < ctx.minArea) break;
+          int visible = 0, corners = 0;
+          const float shrink = 0.9f;  // just inside the element, off its edges
+          const Vec2 centre = o + (e1 + e2) * (patch.isQuad ? 0.5f : 1.0f / 3.0f);
+          const Vec2 cornersUv[4] = {o, o + e1, patch.isQuad ? o + e1 + e2 : o + e2, o + e2};
+          for (int c = 0; c < (patch.isQuad ? 4 : 3); ++c) {
+            const Vec2 q = centre + (cornersUv[c] - centre) * shrink;
+            const Vec3 corner = patch.origin + patch.edge1 * q.x + patch.edge2 * q.y;
+            const Vec3 toOrigin = origin - corner;
+            const Vec3 facing = dot(toOrigin, n) >= 0 ? n : -n;
+            Ray shadow{offsetRayOrigin(corner, facing, toOrigin), origin - offsetRayOrigin(corner, facing, toOrigin),
+                       0.999f};
+            visible += scene.occluded(shadow) ? 0 : 1;
+            ++corners;
+          }
+          if (visible == 0 || visible == corners) break;
+          ++depth;
+          ElementHierarchy::descendGeometry(patch.isQuad, st, o, e1, e2);
+        }
+      }
+      record.depth = uint8_t(std::min(depth, 255));
+    }
+    if (chainCount > 0) sourceId = chain[sLevel].id;
+    record.source = sourceId;
+    return record;
+  }
+}
+
+}  // namespace twopass

@@ -1,0 +1,59 @@
+// The per-thread part of a pass-1 iteration: one particle from its source (a leaf element
+// with unshot radiosity, or a punctual light), through mirrors and glass, to the diffuse
+// surface where it deposits. It only reads shared state and writes its own record, so
+// particles can run on any thread in any order.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_hmcr/pass1_settings.h"
+
+namespace twopass {
+
+class RenderScene;
+class LightSampler;
+
+// One shooting unit of an iteration, in the order the systematic sampling walks them.
+struct ShootingSource {
+  ElementId id;          // a leaf surface element or a punctual light
+  Rgb radiosity{0.0f};   // shot radiosity (surface) or the light's power (light)
+  double cumulativeWeight = 0;  // sum of weights up to and including this source
+};
+
+struct ParticleRecord {
+  Rgb power{0.0f};  // deposited at a diffuse surface (zero when none)
+  Vec2 uv;          // patch parameters of the hit
+  uint32_t patch = kNoIndex;  // kNoIndex: the particle deposited nothing
+  uint32_t cluster = kNoIndex;  // the receiving cluster, or kNoIndex: the patch's tree
+  uint8_t depth = 0;            // receiving element's depth in the patch tree (no cluster)
+  ElementId source;
+  uint8_t backSide = 0;
+  uint8_t flags = 0;
+  float escapedPower = 0;   // sum of RGB that left the scene
+  float absorbedPower = 0;  // sum of RGB absorbed by mirrors and glass
+};
+
+struct IterationContext {
+  const RenderScene* scene = nullptr;
+  const LightSampler* lights = nullptr;
+  const ElementHierarchy* hierarchy = nullptr;
+  const Pass1Settings* settings = nullptr;
+  const std::vector<ShootingSource>* sources = nullptr;
+  uint32_t iteration = 0;
+  uint64_t particleCount = 0;
+  double totalWeight = 0;      // sum of the sources' weights (sum of RGB power)
+  float systematicOffset = 0;  // in [0, 1), the same for every particle of the iteration
+  float phiMax = 0;            // oracle scale: total emitted power (luminance)
+  float minArea = 0;           // no element smaller than this
+  // Shot radiosity of every element (area averages at interior ones) and cluster: the
+  // source side of the oracle.
+  const std::vector<Rgb>* elementRadiosity = nullptr;
+  const std::vector<Rgb>* clusterRadiosity = nullptr;
+};
+
+ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);
+
+}  // namespace twopass

@@ -1,0 +1,44 @@
+// Options of pass 1, the hierarchical Monte Carlo radiosity (METHOD.md section 1).
+#pragma once
+
+#include <cstdint>
+
+namespace twopass {
+
+struct Pass1Settings {
+  // Stopping: whichever binds first. 0 disables a criterion (at least one must be set;
+  // with none, the particle budget defaults to 1,000,000).
+  uint64_t particles = 1'000'000;  // total particle budget over all iterations
+  double timeBudgetSeconds = 0;    // wall-clock budget
+  // Regular (Jacobi) phase: stop when the estimated relative standard error of the
+  // area-weighted mean radiosity falls below this.
+  double convergence = 0;
+
+  // Refinement oracle, on (source, receiver) pairs as in hierarchical radiosity: from the
+  // top clusters, refine the larger of the two (the receiver towards the hit, the source
+  // towards the shooting leaf) until A_rcv * F_est * pi * rho_rcv * B_src < eps * Phi_max,
+  // F_est = A_src / (pi d^2 + A_src) times clamped cosines, B_src the source element's
+  // (average) shot radiosity, Phi_max the total emitted power (luminance); also stop at the
+  // minimum area. The receiver level is where the deposit goes, the source level is the
+  // link's source.
+  float eps = 5e-4f;
+  float minAreaFraction = 1e-6f;  // of the total diffuse surface area
+  uint64_t seed = 1;
+
+  // Particles per regular iteration (incremental steps take a share proportional to
+  // their unshot power, at least a fiftieth of this). 0: particles / 8, at least 10,000;
+  // without a particle budget, the patch count, at least 200,000.
+  uint64_t particlesPerIteration = 0;
+  // Incremental (progressive) steps until the unshot power is below this fraction of the
+  // emitted power, then regular steps averaged by their sample weights.
+  double incrementalUnshotFraction = 0.01;
+  uint32_t maxIterations = 200;
+
+  int maxSpecularDepth = 16;  // mirror / glass bounces a particle may take
+  bool useClusters = true;    // clusters above the patches (receive and shoot through them)
+  // Link memory bound: per receiver element, at most this many links; the weakest are
+  // merged into their source's parent until the cap holds.
+  uint32_t maxLinksPerElement = 24;
+};
+
+}  // namespace twopass

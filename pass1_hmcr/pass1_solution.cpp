@@ -1,0 +1,283 @@
+#include "pass1_hmcr/pass1_solution.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstring>
+#include <unordered_map>
+
+#include "core/rng.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+namespace {
+
+// Local (s, t) of patch parameters uv inside element e.
+Vec2 localCoordinates(const SurfaceElement& e, Vec2 uv) {
+  const Vec2 d = uv - e.o;
+  const float det = e.e1.x * e.e2.y - e.e1.y * e.e2.x;
+  return {(d.x * e.e2.y - d.y * e.e2.x) / det, (e.e1.x * d.y - e.e1.y * d.x) / det};
+}
+
+uint64_t paramKey(Vec2 p) {
+  uint32_t a, b;
+  std::memcpy(&a, &p.x, 4);
+  std::memcpy(&b, &p.y, 4);
+  return (uint64_t(a) << 32) | b;
+}
+
+}  // namespace
+
+ElementId Pass1Solution::leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const {
+  const uint32_t patch = hierarchy.patchOfTriangle(triangle);
+  if (patch == kNoIndex || !hierarchy.patches()[patch].diffuse) return {};
+  const uint32_t root = hierarchy.rootOf(patch, !frontFace);
+  if (root == kNoIndex) return {};
+  return ElementId::make(ElementKind::Surface,
+                         hierarchy.leafContaining(root, hierarchy.patchParameters(triangle, b1, b2)));
+}
+
+Rgb Pass1Solution::radiosityOf(ElementId element) const {
+  return element.valid() && element.kind() == ElementKind::Surface ? radiosity[element.index()] : Rgb(0.0f);
+}
+
+Rgb Pass1Solution::emittedRadiosityOf(ElementId element) const {
+  if (!element.valid() || element.kind() != ElementKind::Surface) return Rgb(0.0f);
+  const SurfaceElement& e = hierarchy.elements()[element.index()];
+  const Patch& p = hierarchy.patches()[e.patch];
+  return e.backSide ? p.backExitance : p.frontExitance;
+}
+
+Rgb Pass1Solution::reflectedRadiosityOf(ElementId element) const {
+  return max(radiosityOf(element) - emittedRadiosityOf(element), Rgb(0.0f));
+}
+
+Rgb Pass1Solution::irradianceOf(ElementId element) const {
+  return element.valid() && element.kind() == ElementKind::Surface ? irradiance[element.index()] : Rgb(0.0f);
+}
+
+ElementId Pass1Solution::parentOf(ElementId id) const {
+  if (!id.valid()) return {};
+  if (id.kind() == ElementKind::Surface) {
+    const SurfaceElement& e = hierarchy.elements()[id.index()];
+    if (e.parent != kNoIndex) return ElementId::make(ElementKind::Surface, e.parent);
+    const uint32_t c = hierarchy.clusterOfPatch(e.patch);
+    return c != kNoIndex ? ElementId::make(ElementKind::Cluster, c) : ElementId{};
+  }
+  if (id.kind() == ElementKind::Cluster) {
+    const uint32_t p = hierarchy.clusters()[id.index()].parent;
+    return p != kNoIndex ? ElementId::make(ElementKind::Cluster, p) : ElementId{};
+  }
+  return {};
+}
+
+void Pass1Solution::linksArriving(ElementId leaf, std::vector<LinkView>& out) const {
+  out.clear();
+  // Back sides do not receive through clusters: stop at the element root.
+  const bool backSide = leaf.valid() && leaf.kind() == ElementKind::Surface &&
+                        hierarchy.elements()[leaf.index()].backSide;
+  for (ElementId id = leaf; id.valid(); id = parentOf(id)) {
+    if (backSide && id.kind() == ElementKind::Cluster) break;
+    for (const Link& l : links.arrivingAt(id)) out.push_back({&l, id});
+  }
+}
+
+float Pass1Solution::sourceArea(ElementId source) const {
+  if (!source.valid()) return 0;
+  if (source.kind() == ElementKind::Surface) return hierarchy.elements()[source.index()].area;
+  if (source.kind() == ElementKind::Cluster) return hierarchy.clusters()[source.index()].area;
+  return 0;
+}
+
+Vec3 Pass1Solution::sampleSourcePoint(ElementId source, Vec2 u, Vec3* normal, float* pdfArea) const {
+  auto onElement = [&](uint32_t e, Vec2 st) {
+    const bool isQuad = hierarchy.patches()[hierarchy.elements()[e].patch].isQuad;
+    if (!isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
+    return hierarchy.elementPoint(e, st);
+  };
+  if (source.kind() == ElementKind::Surface) {
+    const uint32_t e = source.index();
+    if (normal) *normal = hierarchy.elementNormal(e);
+    if (pdfArea) *pdfArea = 1.0f / hierarchy.elements()[e].area;
+    return onElement(e, u);
+  }
+  if (source.kind() == ElementKind::Cluster) {
+    const Cluster& c = hierarchy.clusters()[source.index()];
+    const double lo = clusterAreaPrefix_[c.firstPatch], hi = clusterAreaPrefix_[c.firstPatch + c.patchCount];
+    const double target = lo + double(u.x) * (hi - lo);
+    auto it = std::upper_bound(clusterAreaPrefix_.begin() + c.firstPatch + 1,
+                               clusterAreaPrefix_.begin() + c.firstPatch + c.patchCount, target);
+    const size_t slot = size_t(it - clusterAreaPrefix_.begin()) - 1;
+    const double width = clusterAreaPrefix_[slot + 1] - clusterAreaPrefix_[slot];
+    const float ux = width > 0 ? float(std::clamp((target - clusterAreaPrefix_[slot]) / width, 0.0, 0.99999994)) : 0.5f;
+    const uint32_t patch = hierarchy.clusterPatchOrder()[slot];
+    if (normal) *normal = hierarchy.patches()[patch].normal;
+    if (pdfArea) *pdfArea = 1.0f / c.area;
+    return onElement(patch, {ux, u.y});
+  }
+  if (pdfArea) *pdfArea = 0;
+  return Vec3(0.0f);
+}
+
+size_t Pass1Solution::leafCount() const {
+  size_t n = 0;
+  for (const SurfaceElement& e : hierarchy.elements()) n += e.isLeaf() && hierarchy.patches()[e.patch].diffuse;
+  return n;
+}
+
+size_t Pass1Solution::bytesUsed() const {
+  return hierarchy.bytesUsed() + (radiosity.capacity() + irradiance.capacity()) * sizeof(Rgb) + links.bytesUsed() +
+         clusterAreaPrefix_.capacity() * sizeof(double) + cornerOffset_.capacity() * 4 +
+         (cornerRadiosity_.capacity() + cornerIrradiance_.capacity()) * sizeof(Rgb);
+}
+
+void Pass1Solution::prepareQueries() {
+  const auto& order = hierarchy.clusterPatchOrder();
+  clusterAreaPrefix_.assign(order.size() + 1, 0.0);
+  for (size_t i = 0; i < order.size(); ++i)
+    clusterAreaPrefix_[i + 1] = clusterAreaPrefix_[i] + hierarchy.patches()[order[i]].area;
+}
+
+void Pass1Solution::buildCornerValues() {
+  const auto& elements = hierarchy.elements();
+  cornerOffset_.assign(elements.size(), kNoIndex);
+  uint32_t next = 0;
+  for (uint32_t e = 0; e < elements.size(); ++e)
+    if (elements[e].isLeaf()) {
+      cornerOffset_[e] = next;
+      next += 4;
+    }
+  cornerRadiosity_.assign(next, Rgb(0.0f));
+  cornerIrradiance_.assign(next, Rgb(0.0f));
+  const size_t patchCount = hierarchy.patches().size();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patchCount * 2, 64), [&](const tbb::blocked_range<size_t>& r) {
+    struct Vertex {
+      Rgb b{0.0f}, h{0.0f};
+      float weight = 0;
+    };
+    std::vector<uint32_t> leaves, stack;
+    std::unordered_map<uint64_t, Vertex> vertices;
+    for (size_t job = r.begin(); job < r.end(); ++job) {
+      const uint32_t patch = uint32_t(job / 2);
+      const uint32_t root = hierarchy.rootOf(patch, job % 2 == 1);
+      if (root == kNoIndex || !hierarchy.patches()[patch].diffuse) continue;
+      const bool isQuad = hierarchy.patches()[patch].isQuad;
+      const int cornerCount = isQuad ? 4 : 3;
+      auto corner = [&](const SurfaceElement& e, int k) {
+        static constexpr float kQuad[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        static constexpr float kTri[3][2] = {{0, 0}, {1, 0}, {0, 1}};
+        const float s = isQuad ? kQuad[k][0] : kTri[k][0], t = isQuad ? kQuad[k][1] : kTri[k][1];
+        return e.o + e.e1 * s + e.e2 * t;
+      };
+      leaves.clear();
+      vertices.clear();
+      stack.assign(1, root);
+      while (!stack.empty()) {
+        const uint32_t e = stack.back();
+        stack.pop_back();
+        if (elements[e].isLeaf()) leaves.push_back(e);
+        else for (uint32_t k = 0; k < 4; ++k) stack.push_back(elements[e].firstChild + k);
+      }
+      // Corner = area-weighted average of the leaves touching it.
+      for (uint32_t e : leaves)
+        for (int k = 0; k < cornerCount; ++k) {
+          Vertex& v = vertices[paramKey(corner(elements[e], k))];
+          v.b += reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * elements[e].area;
+          v.h += irradiance[e] * elements[e].area;
+          v.weight += elements[e].area;
+        }
+      for (auto& [key, v] : vertices) {
+        v.b /= v.weight;
+        v.h /= v.weight;
+      }
+      // Hanging vertices (on the inside of a coarser leaf's edge) take the value of that
+      // edge's interpolation, coarse leaves first, so neighbours agree along the edge.
+      std::stable_sort(leaves.begin(), leaves.end(),
+                       [&](uint32_t a, uint32_t b) { return elements[a].level < elements[b].level; });
+      auto fixEdge = [&](auto&& self, Vec2 a, Vec2 b, int depth) -> void {
+        if (depth > 24) return;
+        const Vec2 m = (a + b) * 0.5f;
+        auto it = vertices.find(paramKey(m));
+        if (it == vertices.end()) return;
+        const Vertex& va = vertices.at(paramKey(a));
+        const Vertex& vb = vertices.at(paramKey(b));
+        it->second.b = (va.b + vb.b) * 0.5f;
+        it->second.h = (va.h + vb.h) * 0.5f;
+        self(self, a, m, depth + 1);
+        self(self, m, b, depth + 1);
+      };
+      for (uint32_t e : leaves)
+        for (int k = 0; k < cornerCount; ++k)
+          fixEdge(fixEdge, corner(elements[e], k), corner(elements[e], (k + 1) % cornerCount), 0);
+      for (uint32_t e : leaves)
+        for (int k = 0; k < cornerCount; ++k) {
+          const Vertex& v = vertices[paramKey(corner(elements[e], k))];
+          cornerRadiosity_[cornerOffset_[e] + uint32_t(k)] = v.b;
+          cornerIrradiance_[cornerOffset_[e] + uint32_t(k)] = v.h;
+        }
+    }
+  });
+}
+
+Rgb Pass1Solution::smoothValue(uint32_t triangle, float b1, float b2, bool frontFace,
+                               const std::vector<Rgb>& values) const {
+  const ElementId leaf = leafAt(triangle, b1, b2, frontFace);
+  if (!leaf.valid()) return Rgb(0.0f);
+  const SurfaceElement& e = hierarchy.elements()[leaf.index()];
+  const Vec2 st = localCoordinates(e, hierarchy.patchParameters(triangle, b1, b2));
+  const float s = std::clamp(st.x, 0.0f, 1.0f), t = std::clamp(st.y, 0.0f, 1.0f);
+  const Rgb* c = &values[cornerOffset_[leaf.index()]];
+  if (hierarchy.patches()[e.patch].isQuad)
+    return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
+  const float w0 = std::max(0.0f, 1 - s - t);
+  return (c[0] * w0 + c[1] * s + c[2] * t) / (w0 + s + t);
+}
+
+Rgb Pass1Solution::smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const {
+  return smoothValue(triangle, b1, b2, frontFace, cornerRadiosity_);
+}
+
+Rgb Pass1Solution::smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const {
+  return smoothValue(triangle, b1, b2, frontFace, cornerIrradiance_);
+}
+
+uint64_t hashSceneForPass1(const RenderScene& scene) {
+  const SceneDescription& d = scene.description();
+  uint64_t h = 0x7477'6f70'6173'7331ull;
+  auto add = [&](const void* data, size_t bytes) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    size_t i = 0;
+    for (; i + 8 <= bytes; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, p + i, 8);
+      h = mix64(h ^ w);
+    }
+    uint64_t tail = bytes;
+    for (; i < bytes; ++i) tail = (tail << 8) | p[i];
+    h = mix64(h ^ tail);
+  };
+  const TriangleGeometry& g = d.geometry;
+  add(g.positions.data(), g.positions.size() * sizeof(Vec3));
+  add(g.indices.data(), g.indices.size() * 4);
+  add(g.materialIds.data(), g.materialIds.size() * 4);
+  add(g.uvs.data(), g.uvs.size() * sizeof(Vec2));
+  for (const Material& m : d.materials) {
+    const float values[] = {float(m.kind), m.baseColor.x, m.baseColor.y, m.baseColor.z, float(m.baseColorTexture),
+                            m.emission.x, m.emission.y, m.emission.z, m.ior, float(m.doubleSided)};
+    add(values, sizeof values);
+  }
+  for (const Texture& t : d.textures) {
+    const int dims[2] = {t.width, t.height};
+    add(dims, sizeof dims);
+    add(t.rgb.data(), t.rgb.size() * sizeof(float));
+  }
+  for (const PunctualLight& l : d.lights) {
+    const float values[] = {float(l.kind), l.position.x, l.position.y, l.position.z, l.direction.x, l.direction.y,
+                            l.direction.z, l.intensity.x, l.intensity.y, l.intensity.z, l.innerConeAngle,
+                            l.outerConeAngle};
+    add(values, sizeof values);
+  }
+  return h;
+}
+
+}  // namespace twopass

@@ -1,0 +1,96 @@
+// The result of pass 1: the element trees with their radiosity and irradiance, the links,
+// the settings used and statistics; plus the queries pass 2 and the first-pass image need.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/math.h"
+#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_hmcr/link_store.h"
+#include "pass1_hmcr/pass1_settings.h"
+
+namespace twopass {
+
+class RenderScene;
+
+struct Pass1Statistics {
+  uint32_t iterations = 0;
+  uint32_t incrementalIterations = 0;
+  uint64_t particles = 0;
+  double seconds = 0;
+  // Energy bookkeeping (luminance-free: sums of RGB, W). Emitted = absorbed + escaped +
+  // unshot (still to be distributed) during the incremental phase.
+  double emittedPower = 0;
+  double absorbedPower = 0;   // by diffuse surfaces (1 - rho) and by mirrors / glass
+  double escapedPower = 0;    // left the scene
+  double unshotPower = 0;     // reflected power not yet shot when the incremental phase ended
+  double unshotFraction = 0;  // of the emitted power, at the end
+  double relativeStandardError = 0;  // estimate after the regular phase (0 if none ran)
+  uint64_t linksMergedIntoParents = 0;
+};
+
+// A link arriving at a receiver, with enough of the source to sample a point on it.
+struct LinkView {
+  const Link* link;
+  ElementId receiver;  // the leaf itself or one of its ancestors (element or cluster)
+};
+
+class Pass1Solution {
+ public:
+  Pass1Settings settings;
+  Pass1Statistics statistics;
+  uint64_t sceneHash = 0;
+  ElementHierarchy hierarchy;
+  // Per surface element (leaves and interior elements; interior ones hold area averages):
+  std::vector<Rgb> radiosity;   // B including emission, W/m^2
+  std::vector<Rgb> irradiance;  // incident irradiance H, W/m^2 (B = E + rho H at leaves)
+  LinkStore links;
+
+  // The leaf holding the light leaving `triangle` at barycentrics (b1, b2) on the given
+  // side; invalid when the surface is specular (no elements) or that side was never lit.
+  ElementId leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
+  Rgb radiosityOf(ElementId element) const;   // including emission
+  Rgb reflectedRadiosityOf(ElementId element) const;  // excluding emission
+  Rgb irradianceOf(ElementId element) const;
+  Rgb emittedRadiosityOf(ElementId element) const;   // pi L_e of the element's side
+
+  // Smooth (Gouraud-style) value at a surface point: interpolation of corner values, each
+  // corner the area-weighted average of the leaves of the patch side touching it, hanging
+  // corners (T-junctions) replaced by the interpolation along the coarser neighbour's edge.
+  // Needs buildCornerValues(). Returns reflected radiosity or irradiance.
+  Rgb smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const;
+  Rgb smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const;
+  void buildCornerValues();
+  bool hasCornerValues() const { return !cornerOffset_.empty(); }
+
+  // Links arriving at `leaf`, its ancestor elements and its ancestor clusters.
+  void linksArriving(ElementId leaf, std::vector<LinkView>& out) const;
+  // Area of a link source (surface element or cluster; 0 for punctual lights).
+  float sourceArea(ElementId source) const;
+  // A uniform point on a source element (clusters: a member patch chosen by area, then
+  // uniform on it); returns the point and its normal, and the area density 1 / area.
+  Vec3 sampleSourcePoint(ElementId source, Vec2 u, Vec3* normal, float* pdfArea) const;
+  // The parent of an element or cluster (invalid at the top; lights have none).
+  ElementId parentOf(ElementId id) const;
+
+  size_t leafCount() const;
+  size_t bytesUsed() const;
+
+  // Called by the solver and the file loader.
+  void prepareQueries();
+
+ private:
+  Rgb smoothValue(uint32_t triangle, float b1, float b2, bool frontFace, const std::vector<Rgb>& values) const;
+  std::vector<double> clusterAreaPrefix_;  // over hierarchy.clusterPatchOrder()
+  // Per leaf: corner values (3 or 4) for smooth shading, reflected radiosity and irradiance.
+  std::vector<uint32_t> cornerOffset_;
+  std::vector<Rgb> cornerRadiosity_;
+  std::vector<Rgb> cornerIrradiance_;
+};
+
+// A hash of everything pass 1 depends on: geometry, materials, textures, lights.
+uint64_t hashSceneForPass1(const RenderScene& scene);
+
+}  // namespace twopass

@@ -1,0 +1,433 @@
+#include "pass1_hmcr/pass1_solver.h"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "pass1_hmcr/particle_tracer.h"
+#include "scene/light_sampler.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+namespace {
+
+struct Rgb64 {
+  double r = 0, g = 0, b = 0;
+  void add(Rgb c) { r += c.x; g += c.y; b += c.z; }
+  Rgb over(float area) const { return {float(r / area), float(g / area), float(b / area)}; }
+};
+
+enum class Phase { Incremental, Regular };
+
+// Everything one solve keeps between iterations, besides the solution itself.
+class Solver {
+ public:
+  Solver(const RenderScene& scene, const Pass1Settings& settings, Pass1Solution& solution)
+      : scene_(scene), settings_(settings), sol_(solution), lights_(scene) {}
+
+  void run(const ProgressCallback& progress, const CancelToken* cancel);
+
+ private:
+  Rgb emissionOf(uint32_t element) const {
+    const SurfaceElement& e = sol_.hierarchy.elements()[element];
+    const Patch& p = sol_.hierarchy.patches()[e.patch];
+    return e.backSide ? p.backExitance : p.frontExitance;
+  }
+  void growState();  // keeps the per-element arrays as long as the element arena
+  uint32_t subdivide(uint32_t element);
+  std::vector<ShootingSource> collectSources(bool includeLights, double* totalWeight) const;
+  void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
+  void pushPull(Phase phase, double regularWeight, double newWeight);
+  uint64_t pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4]);
+
+  const RenderScene& scene_;
+  const Pass1Settings& settings_;
+  Pass1Solution& sol_;
+  LightSampler lights_;
+  std::vector<Rgb> unshot_;  // radiosity to shoot next (incremental: unshot; regular: total B)
+  std::vector<Rgb64> received_;
+  std::vector<uint32_t> hits_;        // deposits at each element, all iterations
+  std::vector<uint8_t> splitMarks_;   // leaves at an irradiance discontinuity, to split
+  double splitBudget_ = 0;            // eps Phi_max
+  void splitAtDiscontinuities();
+  std::vector<Rgb64> clusterReceived_;
+  std::vector<Rgb> clusterUnshot_;  // area average of the members' front-side shot radiosity
+  void updateClusterRadiosity();
+  float minArea_ = 0;
+  // Per-iteration energy sums (sum of RGB, W).
+  double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
+  double deviation_ = 0, reference_ = 0;
+};
+
+void Solver::updateClusterRadiosity() {
+  const ElementHierarchy& h = sol_.hierarchy;
+  const auto& clusters = h.clusters();
+  clusterUnshot_.assign(clusters.size(), Rgb(0.0f));
+  // Children follow their parents: bottom-up in reverse order.
+  for (uint32_t c = uint32_t(clusters.size()); c-- > 0;) {
+    Rgb sum{0.0f};
+    if (clusters[c].firstChild == kNoIndex) {
+      for (uint32_t i = clusters[c].firstPatch; i < clusters[c].firstPatch + clusters[c].patchCount; ++i) {
+        const uint32_t p = h.clusterPatchOrder()[i];
+        sum += unshot_[p] * h.patches()[p].area;
+      }
+    } else {
+      for (uint32_t k = 0; k < 2; ++k)
+        sum += clusterUnshot_[clusters[c].firstChild + k] * clusters[clusters[c].firstChild + k].area;
+    }
+    clusterUnshot_[c] = clusters[c].area > 0 ? sum / clusters[c].area : Rgb(0.0f);
+  }
+}
+
+void Solver::growState() {
+  const size_t n = sol_.hierarchy.elements().size();
+  while (sol_.radiosity.size() < n) {
+    const SurfaceElement& e = sol_.hierarchy.elements()[sol_.radiosity.size()];
+    if (e.parent == kNoIndex) {  // a new root: starts with its own emission only
+      const Rgb emission = emissionOf(uint32_t(sol_.radiosity.size()));
+      sol_.radiosity.push_back(emission);
+      sol_.irradiance.push_back(Rgb(0.0f));
+      unshot_.push_back(emission);
+    } else {  // a child inherits its parent's averages until push-pull refines them
+      sol_.radiosity.push_back(sol_.radiosity[e.parent]);
+      sol_.irradiance.push_back(sol_.irradiance[e.parent]);
+      unshot_.push_back(unshot_[e.parent]);
+    }
+    received_.push_back(Rgb64{});
+    hits_.push_back(0);
+    splitMarks_.push_back(0);
+  }
+}
+
+uint32_t Solver::subdivide(uint32_t element) {
+  const uint32_t first = sol_.hierarchy.subdivide(element);
+  growState();
+  return first;
+}
+
+std::vector<ShootingSource> Solver::collectSources(bool includeLights, double* totalWeight) const {
+  std::vector<ShootingSource> sources;
+  double cumulative = 0;
+  if (includeLights)
+    for (uint32_t i = 0; i < lights_.lightCount(); ++i) {
+      const LightInfo& light = lights_.lights()[i];
+      if (light.kind == LightKind::Triangle || isBlack(light.power)) continue;  // surfaces shoot as elements
+      cumulative += sumComponents(light.power);
+      sources.push_back({ElementId::make(ElementKind::Light, i), light.power, cumulative});
+    }
+  const auto& elements = sol_.hierarchy.elements();
+  for (uint32_t e = 0; e < elements.size(); ++e) {
+    if (!elements[e].isLeaf()) continue;
+    const float weight = elements[e].area * sumComponents(unshot_[e]);
+    if (!(weight > 0)) continue;
+    cumulative += weight;
+    sources.push_back({ElementId::make(ElementKind::Surface, e), unshot_[e], cumulative});
+  }
+  *totalWeight = cumulative;
+  return sources;
+}
+
+void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits) {
+  ElementHierarchy& h = sol_.hierarchy;
+  for (const ParticleRecord& r : records) {
+    escaped_ += r.escapedPower;
+    absorbedSpecular_ += r.absorbedPower;
+    if (r.patch == kNoIndex) continue;
+    ElementId receiver;
+    if (r.cluster != kNoIndex) {
+      clusterReceived_[r.cluster].add(r.power);
+      receiver = ElementId::make(ElementKind::Cluster, r.cluster);
+    } else {
+      uint32_t e = h.rootOf(r.patch, r.backSide);
+      if (e == kNoIndex) {
+        e = h.ensureBackRoot(r.patch);
+        growState();
+      }
+      const bool isQuad = h.patches()[r.patch].isQuad;
+      Vec2 st = r.uv;
+      // Down to the depth the oracle chose, refining on demand.
+      for (int level = 0; level < r.depth; ++level) {
+        if (h.elements()[e].isLeaf()) subdivide(e);
+        e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+      }
+      while (h.elements()[e].gradientSplit)
+        e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+      ++hits_[e];
+      received_[e].add(r.power);
+      receiver = ElementId::make(ElementKind::Surface, e);
+    }
+    deposits.push_back({receiver, r.source, r.power, r.flags});
+  }
+}
+
+// Returns the deposits made at e and below (all iterations).
+uint64_t Solver::pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4]) {
+  const SurfaceElement element = sol_.hierarchy.elements()[e];
+  const float area = element.area;
+  const Rgb irradiance = inherited + received_[e].over(area);
+  received_[e] = Rgb64{};
+  if (element.isLeaf()) {
+    const Patch& patch = sol_.hierarchy.patches()[element.patch];
+    const Rgb reflected = patch.albedo * irradiance;
+    totals[0] += double(area) * sumComponents(irradiance - reflected);
+    totals[1] += double(area) * sumComponents(reflected);
+    if (phase == Phase::Incremental) {
+      sol_.radiosity[e] += reflected;
+      sol_.irradiance[e] += irradiance;
+      unshot_[e] = reflected;
+    } else {
+      const Rgb estimate = emissionOf(e) + reflected;
+      totals[2] += double(area) * std::fabs(sumComponents(estimate - sol_.radiosity[e]));
+      totals[3] += double(area) * sumComponents(sol_.radiosity[e]);
+      sol_.radiosity[e] = sol_.radiosity[e] * keep + estimate * fresh;
+      sol_.irradiance[e] = sol_.irradiance[e] * keep + irradiance * fresh;
+      unshot_[e] = sol_.radiosity[e];
+    }
+    return hits_[e];
+  }
+  // Push down, then pull the area averages back up (children have a quarter of the area).
+  Rgb b{0.0f}, h{0.0f}, u{0.0f};
+  uint64_t childHits[4], hits = hits_[e];
+  for (uint32_t k = 0; k < 4; ++k) {
+    const uint32_t c = element.firstChild + k;
+    childHits[k] = pushPullElement(c, irradiance, phase, keep, fresh, totals);
+    hits += childHits[k];
+    b += sol_.radiosity[c];
+    h += sol_.irradiance[c];
+    u += unshot_[c];
+  }
+  sol_.radiosity[e] = b * 0.25f;
+  sol_.irradiance[e] = h * 0.25f;
+  unshot_[e] = u * 0.25f;
+  // Discontinuity test on leaf children: a child whose irradiance differs from the mean of
+  // its siblings by more than 3 standard errors (of the siblings' pooled deposits) and by a transfer
+  // worth refining (A pi rho dH >= eps Phi_max) is split, so the boundary gets finer.
+  const float mean = luminance(h * 0.25f);
+  const float rho = luminance(sol_.hierarchy.patches()[element.patch].albedo);
+  const float childArea = area * 0.25f;
+  const uint64_t siblingHits = childHits[0] + childHits[1] + childHits[2] + childHits[3];
+  if (childArea * 0.25f >= minArea_)
+    for (uint32_t k = 0; k < 4; ++k) {
+      const uint32_t c = element.firstChild + k;
+      if (!sol_.hierarchy.elements()[c].isLeaf()) continue;
+      const float difference = std::fabs(luminance(sol_.irradiance[c]) - mean);
+      // Under "the siblings are equal" each would hold a quarter of their deposits.
+      const float noise = mean / std::sqrt(std::max(1.0f, 0.25f * float(siblingHits)));
+      if (difference > 3.0f * noise && childArea * kPi * rho * difference >= splitBudget_) splitMarks_[c] = 1;
+    }
+  return hits;
+}
+
+void Solver::splitAtDiscontinuities() {
+  // In element order, so the arena grows the same way for any thread count.
+  const uint32_t count = uint32_t(sol_.hierarchy.elements().size());
+  for (uint32_t e = 0; e < count; ++e) {
+    if (!splitMarks_[e]) continue;
+    splitMarks_[e] = 0;
+    if (!sol_.hierarchy.elements()[e].isLeaf()) continue;
+    subdivide(e);
+    sol_.hierarchy.mutableElements()[e].gradientSplit = 1;
+  }
+}
+
+void Solver::pushPull(Phase phase, double regularWeight, double newWeight) {
+  ElementHierarchy& h = sol_.hierarchy;
+  // Clusters top-down: their irradiance reaches every member patch's front side.
+  const auto& clusters = h.clusters();
+  std::vector<Rgb> clusterIrradiance(clusters.size(), Rgb(0.0f));
+  for (uint32_t c = 0; c < clusters.size(); ++c) {
+    const Rgb own = clusters[c].area > 0 ? clusterReceived_[c].over(clusters[c].area) : Rgb(0.0f);
+    clusterIrradiance[c] = own + (clusters[c].parent != kNoIndex ? clusterIrradiance[clusters[c].parent] : Rgb(0.0f));
+    clusterReceived_[c] = Rgb64{};
+  }
+  const float keep = float(regularWeight / (regularWeight + newWeight));
+  const float fresh = float(newWeight / (regularWeight + newWeight));
+  const size_t patchCount = h.patches().size();
+  std::vector<double> totals(patchCount * 4, 0.0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patchCount, 256), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t p = range.begin(); p < range.end(); ++p) {
+      if (!h.patches()[p].diffuse) continue;
+      const uint32_t cluster = h.clusterOfPatch(uint32_t(p));
+      const Rgb fromCluster = cluster != kNoIndex ? clusterIrradiance[cluster] : Rgb(0.0f);
+      pushPullElement(uint32_t(p), fromCluster, phase, keep, fresh, &totals[4 * p]);
+      const uint32_t back = h.rootOf(uint32_t(p), true);
+      if (back != kNoIndex) pushPullElement(back, Rgb(0.0f), phase, keep, fresh, &totals[4 * p]);
+    }
+  });
+  // Summed in patch order: the same bits for any thread count.
+  absorbedDiffuse_ = reflected_ = deviation_ = reference_ = 0;
+  for (size_t p = 0; p < patchCount; ++p) {
+    absorbedDiffuse_ += totals[4 * p];
+    reflected_ += totals[4 * p + 1];
+    deviation_ += totals[4 * p + 2];
+    reference_ += totals[4 * p + 3];
+  }
+}
+
+std::string humanCount(double v) {
+  char buffer[32];
+  if (v >= 1e6) std::snprintf(buffer, sizeof buffer, "%.2fM", v / 1e6);
+  else if (v >= 1e3) std::snprintf(buffer, sizeof buffer, "%.1fk", v / 1e3);
+  else std::snprintf(buffer, sizeof buffer, "%.0f", v);
+  return buffer;
+}
+
+void Solver::run(const ProgressCallback& progress, const CancelToken* cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
+    throw InputError("pass 1: eps must be > 0 and the minimum area fraction >= 0");
+  Pass1Settings& used = sol_.settings;
+  used = settings_;
+  if (used.particles == 0 && used.timeBudgetSeconds <= 0 && used.convergence <= 0) used.particles = 1'000'000;
+  ElementHierarchy& h = sol_.hierarchy;
+  h.build(scene_, used.useClusters);
+  // Per-iteration costs (source table, push-pull, link merge) grow with the patch count, so
+  // a time-bounded run shoots at least one particle per patch per iteration.
+  uint64_t perIteration = used.particlesPerIteration;
+  if (perIteration == 0)
+    perIteration = used.particles > 0 ? std::max<uint64_t>(10000, used.particles / 8)
+                                      : std::max<uint64_t>(200000, h.patches().size());
+  used.particlesPerIteration = perIteration;
+  sol_.sceneHash = hashSceneForPass1(scene_);
+  minArea_ = used.minAreaFraction * h.totalDiffuseArea();
+  growState();
+  clusterReceived_.assign(h.clusters().size(), Rgb64{});
+
+  Pass1Statistics& stats = sol_.statistics;
+  double emittedLuminance = 0;
+  for (uint32_t e = 0; e < h.elements().size(); ++e) {
+    stats.emittedPower += double(h.elements()[e].area) * sumComponents(unshot_[e]);
+    emittedLuminance += double(h.elements()[e].area) * luminance(unshot_[e]);
+  }
+  for (const LightInfo& light : lights_.lights())
+    if (light.kind != LightKind::Triangle) {
+      stats.emittedPower += sumComponents(light.power);
+      emittedLuminance += luminance(light.power);
+    }
+  if (!(stats.emittedPower > 0)) throw InputError("pass 1: the scene emits no light (no emitter, no punctual light)");
+
+  Phase phase = Phase::Incremental;
+  double unshotPower = stats.emittedPower;
+  double regularWeight = 0;
+  double lastIterationSeconds = 0;
+  std::vector<ParticleRecord> records;
+  std::vector<LinkDeposit> deposits;
+  for (uint32_t iteration = 0; iteration < used.maxIterations; ++iteration) {
+    if (cancel && cancel->cancelled()) break;
+    // Stop when the next iteration (predicted to last as long as the previous) would overrun.
+    if (used.timeBudgetSeconds > 0 && elapsed() + lastIterationSeconds > used.timeBudgetSeconds) break;
+    const double iterationStart = elapsed();
+    if (used.particles > 0 && stats.particles >= used.particles) break;
+    if (phase == Phase::Regular && used.convergence > 0 && stats.relativeStandardError > 0 &&
+        stats.relativeStandardError < used.convergence)
+      break;
+    uint64_t count = perIteration;
+    if (phase == Phase::Incremental && iteration > 0)
+      count = std::max<uint64_t>(std::max<uint64_t>(perIteration / 50, 1000),
+                                 uint64_t(double(perIteration) * unshotPower / stats.emittedPower));
+    if (used.particles > 0) count = std::min<uint64_t>(count, used.particles - stats.particles);
+    if (count == 0) break;
+
+    IterationContext ctx;
+    ctx.scene = &scene_;
+    ctx.lights = &lights_;
+    ctx.hierarchy = &h;
+    ctx.settings = &used;
+    const std::vector<ShootingSource> sources =
+        collectSources(iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
+    if (sources.empty() || !(ctx.totalWeight > 0)) break;
+    ctx.sources = &sources;
+    ctx.iteration = iteration;
+    ctx.particleCount = count;
+    ctx.systematicOffset = RandomStream(used.seed, iteration, ~0ull).next1D();
+    ctx.phiMax = float(emittedLuminance);
+    ctx.minArea = minArea_;
+    // A discontinuity is worth a split at a twentieth of the oracle's transfer budget: the
+    // oracle alone stops where the power is small, not where it changes.
+    splitBudget_ = 0.05 * used.eps * emittedLuminance;
+    updateClusterRadiosity();
+    ctx.elementRadiosity = &unshot_;
+    ctx.clusterRadiosity = &clusterUnshot_;
+
+    records.assign(count, ParticleRecord{});
+    constexpr uint64_t kChunk = 1024;
+    tbb::parallel_for(tbb::blocked_range<uint64_t>(0, (count + kChunk - 1) / kChunk),
+                      [&](const tbb::blocked_range<uint64_t>& chunks) {
+                        for (uint64_t c = chunks.begin(); c < chunks.end(); ++c)
+                          for (uint64_t j = c * kChunk; j < std::min(count, (c + 1) * kChunk); ++j)
+                            records[j] = traceParticle(ctx, j);
+                      });
+    escaped_ = absorbedSpecular_ = 0;
+    deposits.clear();
+    deposits.reserve(count);
+    applyRecords(records, deposits);
+    const double newWeight = double(count);
+    const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
+    const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
+    sol_.links.merge(deposits, keepLinks, newLinks, used.maxLinksPerElement,
+                     [this](ElementId id) { return sol_.parentOf(id); });
+    pushPull(phase, phase == Phase::Regular ? regularWeight : 0.0, newWeight);
+    splitAtDiscontinuities();
+
+    stats.particles += count;
+    ++stats.iterations;
+
+    if (phase == Phase::Incremental) {
+      ++stats.incrementalIterations;
+      stats.escapedPower += escaped_;
+      stats.absorbedPower += absorbedSpecular_ + absorbedDiffuse_;
+      unshotPower = reflected_;
+      stats.unshotPower = unshotPower;
+      stats.unshotFraction = unshotPower / stats.emittedPower;
+      if (stats.unshotFraction < used.incrementalUnshotFraction) {
+        // From now on shoot the total radiosity; the incremental result counts with the
+        // particles it took.
+        phase = Phase::Regular;
+        regularWeight = double(stats.particles);
+        unshot_ = sol_.radiosity;
+      }
+    } else {
+      if (reference_ > 0)
+        stats.relativeStandardError = deviation_ / reference_ * std::sqrt(newWeight / (regularWeight + newWeight));
+      regularWeight += newWeight;
+    }
+    stats.linksMergedIntoParents = sol_.links.mergedIntoParents();
+    stats.seconds = elapsed();
+    lastIterationSeconds = stats.seconds - iterationStart;
+    if (progress) {
+      ProgressUpdate update;
+      update.stage = "pass1";
+      double fraction = used.particles > 0 ? double(stats.particles) / double(used.particles) : 0;
+      if (used.timeBudgetSeconds > 0) fraction = std::max(fraction, stats.seconds / used.timeBudgetSeconds);
+      update.fraction = std::min(1.0, fraction);
+      char detail[256];
+      std::snprintf(detail, sizeof detail, "iter %u (%s), particles %s, unshot %.2f%%, elements %s, links %s, %.1f MB",
+                    stats.iterations, phase == Phase::Incremental ? "incremental" : "regular",
+                    humanCount(double(stats.particles)).c_str(), 100.0 * stats.unshotFraction,
+                    humanCount(double(h.elements().size())).c_str(), humanCount(double(sol_.links.size())).c_str(),
+                    double(sol_.bytesUsed()) / 1e6);
+      update.detail = detail;
+      progress(update);
+    }
+  }
+  stats.seconds = elapsed();
+  sol_.prepareQueries();
+}
+
+}  // namespace
+
+Pass1Solution solvePass1(const RenderScene& scene, const Pass1Settings& settings, const ProgressCallback& progress,
+                         const CancelToken* cancel) {
+  Pass1Solution solution;
+  Solver solver(scene, settings, solution);
+  solver.run(progress, cancel);
+  return solution;
+}
+
+}  // namespace twopass

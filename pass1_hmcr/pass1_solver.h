@@ -1,0 +1,21 @@
+// Pass 1 orchestration: stochastic Jacobi shooting (incremental steps, then regular steps
+// averaged by sample weight) over the lazily refined element hierarchy.
+#pragma once
+
+#include "core/cancel.h"
+#include "core/progress.h"
+#include "pass1_hmcr/pass1_settings.h"
+#include "pass1_hmcr/pass1_solution.h"
+
+namespace twopass {
+
+class RenderScene;
+
+// Runs pass 1 on the scene. Deterministic: the same scene and settings give a bit-identical
+// solution whatever the number of threads (run it inside a tbb::task_arena to choose).
+// Throws InputError on unusable settings or a scene without light.
+// Cancellation stops after the current iteration; the solution is still consistent.
+Pass1Solution solvePass1(const RenderScene& scene, const Pass1Settings& settings,
+                         const ProgressCallback& progress = {}, const CancelToken* cancel = nullptr);
+
+}  // namespace twopass

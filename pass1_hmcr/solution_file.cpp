@@ -1,0 +1,279 @@
+#include "pass1_hmcr/solution_file.h"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+namespace {
+
+constexpr char kMagic[8] = {'T', 'W', 'O', 'P', 'A', 'S', 'S', '1'};
+constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8;
+
+uint64_t checksum(const unsigned char* data, size_t bytes) {
+  uint64_t h = 0x5eed'5011'7100'0001ull ^ bytes;
+  size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    uint64_t w;
+    std::memcpy(&w, data + i, 8);
+    h = mix64(h ^ w);
+  }
+  for (; i < bytes; ++i) h = mix64(h ^ data[i]);
+  return h;
+}
+
+// Appends fields one by one (never whole structs: no padding bytes reach the file).
+class Writer {
+ public:
+  template <typename T>
+  void put(const T& value) {
+    static_assert(std::is_arithmetic_v<T>);
+    const auto* p = reinterpret_cast<const unsigned char*>(&value);
+    bytes.insert(bytes.end(), p, p + sizeof(T));
+  }
+  void put(Vec3 v) { put(v.x), put(v.y), put(v.z); }
+  void put(Vec2 v) { put(v.x), put(v.y); }
+  std::vector<unsigned char> bytes;
+};
+
+class Reader {
+ public:
+  Reader(const unsigned char* data, size_t size, const std::string& file) : p_(data), end_(data + size), file_(file) {}
+  template <typename T>
+  T get() {
+    static_assert(std::is_arithmetic_v<T>);
+    if (size_t(end_ - p_) < sizeof(T)) fail("truncated");
+    T value;
+    std::memcpy(&value, p_, sizeof(T));
+    p_ += sizeof(T);
+    return value;
+  }
+  Vec3 vec3() { const float x = get<float>(), y = get<float>(), z = get<float>(); return {x, y, z}; }
+  Vec2 vec2() { const float x = get<float>(), y = get<float>(); return {x, y}; }
+  // A count of items of at least `itemBytes` each: rejects counts the rest cannot hold.
+  uint64_t count(size_t itemBytes) {
+    const uint64_t n = get<uint64_t>();
+    if (n > uint64_t(end_ - p_) / std::max<size_t>(itemBytes, 1)) fail("truncated or corrupt (bad count)");
+    return n;
+  }
+  bool atEnd() const { return p_ == end_; }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(file_ + ": pass-1 solution file " + what);
+  }
+
+ private:
+  const unsigned char* p_;
+  const unsigned char* end_;
+  std::string file_;
+};
+
+void writeSettings(Writer& w, const Pass1Settings& s) {
+  w.put(s.particles), w.put(s.timeBudgetSeconds), w.put(s.convergence), w.put(s.eps), w.put(s.minAreaFraction);
+  w.put(s.seed), w.put(s.particlesPerIteration), w.put(s.incrementalUnshotFraction), w.put(s.maxIterations);
+  w.put(int32_t(s.maxSpecularDepth)), w.put(uint8_t(s.useClusters)), w.put(s.maxLinksPerElement);
+}
+
+Pass1Settings readSettings(Reader& r) {
+  Pass1Settings s;
+  s.particles = r.get<uint64_t>();
+  s.timeBudgetSeconds = r.get<double>();
+  s.convergence = r.get<double>();
+  s.eps = r.get<float>();
+  s.minAreaFraction = r.get<float>();
+  s.seed = r.get<uint64_t>();
+  s.particlesPerIteration = r.get<uint64_t>();
+  s.incrementalUnshotFraction = r.get<double>();
+  s.maxIterations = r.get<uint32_t>();
+  s.maxSpecularDepth = r.get<int32_t>();
+  s.useClusters = r.get<uint8_t>() != 0;
+  s.maxLinksPerElement = r.get<uint32_t>();
+  return s;
+}
+
+void writeStatistics(Writer& w, const Pass1Statistics& s) {
+  w.put(s.iterations), w.put(s.incrementalIterations), w.put(s.particles), w.put(s.seconds), w.put(s.emittedPower);
+  w.put(s.absorbedPower), w.put(s.escapedPower), w.put(s.unshotPower), w.put(s.unshotFraction);
+  w.put(s.relativeStandardError), w.put(s.linksMergedIntoParents);
+}
+
+Pass1Statistics readStatistics(Reader& r) {
+  Pass1Statistics s;
+  s.iterations = r.get<uint32_t>();
+  s.incrementalIterations = r.get<uint32_t>();
+  s.particles = r.get<uint64_t>();
+  s.seconds = r.get<double>();
+  s.emittedPower = r.get<double>();
+  s.absorbedPower = r.get<double>();
+  s.escapedPower = r.get<double>();
+  s.unshotPower = r.get<double>();
+  s.unshotFraction = r.get<double>();
+  s.relativeStandardError = r.get<double>();
+  s.linksMergedIntoParents = r.get<uint64_t>();
+  return s;
+}
+
+}  // namespace
+
+void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
+  Writer w;
+  w.put(s.sceneHash);
+  writeSettings(w, s.settings);
+  writeStatistics(w, s.statistics);
+  const ElementHierarchy& h = s.hierarchy;
+  w.put(h.totalDiffuseArea());
+  w.put(uint64_t(h.patches().size()));
+  for (const Patch& p : h.patches()) {
+    w.put(p.origin), w.put(p.edge1), w.put(p.edge2), w.put(p.normal), w.put(p.area);
+    w.put(p.triangles[0]), w.put(p.triangles[1]), w.put(p.material), w.put(uint8_t(p.isQuad)), w.put(uint8_t(p.diffuse));
+    w.put(p.albedo), w.put(p.frontExitance), w.put(p.backExitance);
+  }
+  w.put(uint64_t(h.elements().size()));
+  for (const SurfaceElement& e : h.elements()) {
+    w.put(e.o), w.put(e.e1), w.put(e.e2), w.put(e.area), w.put(e.patch), w.put(e.parent), w.put(e.firstChild);
+    w.put(e.level), w.put(e.backSide), w.put(e.gradientSplit);
+  }
+  w.put(uint64_t(h.backRoots().size()));
+  for (uint32_t b : h.backRoots()) w.put(b);
+  w.put(uint64_t(h.clusters().size()));
+  for (const Cluster& c : h.clusters()) {
+    w.put(c.firstPatch), w.put(c.patchCount), w.put(c.parent), w.put(c.firstChild), w.put(c.area);
+    w.put(c.albedoLuminance);
+  }
+  w.put(uint64_t(h.clusterPatchOrder().size()));
+  for (uint32_t p : h.clusterPatchOrder()) w.put(p);
+  for (size_t i = 0; i < h.elements().size(); ++i) w.put(s.radiosity[i]), w.put(s.irradiance[i]);
+  w.put(uint64_t(s.links.size()));
+  for (const Link& l : s.links.all()) {
+    w.put(l.receiver.bits), w.put(l.source.bits), w.put(l.power), w.put(l.hits), w.put(l.flags);
+  }
+
+  Writer header;
+  for (char c : kMagic) header.put(c);
+  header.put(kSolutionFileVersion);
+  header.put(uint32_t(0));
+  header.put(uint64_t(w.bytes.size()));
+  header.put(checksum(w.bytes.data(), w.bytes.size()));
+
+  const std::filesystem::path temporary = file.string() + ".partial";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw SystemError(file.string() + ": cannot write the pass-1 solution");
+    out.write(reinterpret_cast<const char*>(header.bytes.data()), std::streamsize(header.bytes.size()));
+    out.write(reinterpret_cast<const char*>(w.bytes.data()), std::streamsize(w.bytes.size()));
+    if (!out) throw SystemError(file.string() + ": writing the pass-1 solution failed");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, file, error);
+  if (error) throw SystemError(file.string() + ": cannot move the pass-1 solution into place: " + error.message());
+}
+
+Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name + ": cannot open the pass-1 solution file");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Reader header(bytes.data(), bytes.size(), name);
+  if (bytes.size() < kHeaderBytes) header.fail("truncated (no header)");
+  if (std::memcmp(bytes.data(), kMagic, 8) != 0) header.fail("is not a twopass pass-1 solution (bad magic)");
+  for (int i = 0; i < 8; ++i) header.get<char>();
+  const uint32_t version = header.get<uint32_t>();
+  if (version != kSolutionFileVersion)
+    header.fail("has version " + std::to_string(version) + ", this build reads version " +
+                std::to_string(kSolutionFileVersion) + ": recompute pass 1");
+  header.get<uint32_t>();
+  const uint64_t payloadBytes = header.get<uint64_t>();
+  const uint64_t expectedChecksum = header.get<uint64_t>();
+  if (payloadBytes != bytes.size() - kHeaderBytes) header.fail("truncated (payload size mismatch)");
+  const unsigned char* payload = bytes.data() + kHeaderBytes;
+  if (checksum(payload, payloadBytes) != expectedChecksum) header.fail("is corrupt (checksum mismatch)");
+
+  Reader r(payload, payloadBytes, name);
+  Pass1Solution s;
+  s.sceneHash = r.get<uint64_t>();
+  if (s.sceneHash != hashSceneForPass1(scene))
+    r.fail("was computed for another scene (geometry, materials or lights differ)");
+  s.settings = readSettings(r);
+  s.statistics = readStatistics(r);
+  ElementHierarchy& h = s.hierarchy;
+  h.setTotalDiffuseArea(r.get<float>());
+  const size_t triangles = scene.triangleCount();
+  auto& patches = h.mutablePatches();
+  patches.resize(r.count(60));
+  for (Patch& p : patches) {
+    p.origin = r.vec3(), p.edge1 = r.vec3(), p.edge2 = r.vec3(), p.normal = r.vec3();
+    p.area = r.get<float>();
+    p.triangles[0] = r.get<uint32_t>(), p.triangles[1] = r.get<uint32_t>();
+    p.material = r.get<uint32_t>();
+    p.isQuad = r.get<uint8_t>() != 0, p.diffuse = r.get<uint8_t>() != 0;
+    p.albedo = r.vec3(), p.frontExitance = r.vec3(), p.backExitance = r.vec3();
+    if (p.triangles[0] >= triangles || (p.isQuad ? p.triangles[1] >= triangles : p.triangles[1] != kNoIndex))
+      r.fail("is corrupt (patch triangle out of range)");
+  }
+  auto& elements = h.mutableElements();
+  elements.resize(r.count(40));
+  if (elements.size() < patches.size()) r.fail("is corrupt (fewer elements than patches)");
+  for (SurfaceElement& e : elements) {
+    e.o = r.vec2(), e.e1 = r.vec2(), e.e2 = r.vec2();
+    e.area = r.get<float>();
+    e.patch = r.get<uint32_t>(), e.parent = r.get<uint32_t>(), e.firstChild = r.get<uint32_t>();
+    e.level = r.get<uint8_t>(), e.backSide = r.get<uint8_t>(), e.gradientSplit = r.get<uint8_t>();
+    if (e.patch >= patches.size() || (e.parent != kNoIndex && e.parent >= elements.size()) ||
+        (e.firstChild != kNoIndex && uint64_t(e.firstChild) + 4 > elements.size()))
+      r.fail("is corrupt (element index out of range)");
+  }
+  auto& backRoots = h.mutableBackRoots();
+  backRoots.resize(r.count(4));
+  if (backRoots.size() != patches.size()) r.fail("is corrupt (back roots)");
+  for (uint32_t& b : backRoots) {
+    b = r.get<uint32_t>();
+    if (b != kNoIndex && b >= elements.size()) r.fail("is corrupt (back root out of range)");
+  }
+  auto& clusters = h.mutableClusters();
+  clusters.resize(r.count(24));
+  auto& order = h.mutableClusterPatchOrder();
+  for (Cluster& c : clusters) {
+    c.firstPatch = r.get<uint32_t>(), c.patchCount = r.get<uint32_t>(), c.parent = r.get<uint32_t>();
+    c.firstChild = r.get<uint32_t>(), c.area = r.get<float>(), c.albedoLuminance = r.get<float>();
+    if ((c.parent != kNoIndex && c.parent >= clusters.size()) ||
+        (c.firstChild != kNoIndex && uint64_t(c.firstChild) + 2 > clusters.size()))
+      r.fail("is corrupt (cluster index out of range)");
+  }
+  order.resize(r.count(4));
+  for (uint32_t& p : order) {
+    p = r.get<uint32_t>();
+    if (p >= patches.size()) r.fail("is corrupt (cluster member out of range)");
+  }
+  for (const Cluster& c : clusters)
+    if (uint64_t(c.firstPatch) + c.patchCount > order.size()) r.fail("is corrupt (cluster range)");
+  s.radiosity.resize(elements.size());
+  s.irradiance.resize(elements.size());
+  for (size_t i = 0; i < elements.size(); ++i) s.radiosity[i] = r.vec3(), s.irradiance[i] = r.vec3();
+  auto& links = s.links.mutableAll();
+  links.resize(r.count(25));
+  for (Link& l : links) {
+    l.receiver.bits = r.get<uint32_t>(), l.source.bits = r.get<uint32_t>();
+    l.power = r.vec3();
+    l.hits = r.get<uint32_t>();
+    l.flags = r.get<uint8_t>();
+    for (ElementId id : {l.receiver, l.source}) {
+      const bool valid = (id.kind() == ElementKind::Surface && id.index() < elements.size()) ||
+                         (id.kind() == ElementKind::Cluster && id.index() < clusters.size()) ||
+                         (id.kind() == ElementKind::Light && id.index() < 0x3fffffffu && id == l.source);
+      if (!valid) r.fail("is corrupt (link element out of range)");
+    }
+  }
+  if (!r.atEnd()) r.fail("is corrupt (trailing bytes)");
+  h.rebuildTriangleMaps(scene);
+  h.rebuildClusterMembership();
+  s.prepareQueries();
+  return s;
+}
+
+}  // namespace twopass

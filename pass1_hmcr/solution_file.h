@@ -1,0 +1,29 @@
+// The pass-1 solution on disk: a versioned, checksummed binary file holding the patches,
+// element trees, clusters, radiosity, irradiance, links, settings, statistics and a hash
+// of the scene (geometry, materials, textures, lights) it was computed for.
+//
+// Layout (little-endian): "TWOPASS1" | u32 version | u32 0 | u64 payload bytes |
+// u64 payload checksum | payload. Pass 1 is view-independent, so one file serves every
+// frame of a batch.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+
+#include "pass1_hmcr/pass1_solution.h"
+
+namespace twopass {
+
+class RenderScene;
+
+inline constexpr uint32_t kSolutionFileVersion = 1;
+
+// Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
+void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);
+
+// Reads and validates a solution for `scene`. Throws InputError naming the file when it is
+// missing, truncated, corrupt (checksum, out-of-range indices), of another version, or
+// was computed for another scene.
+Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene);
+
+}  // namespace twopass

@@ -1,0 +1,105 @@
+// The pass-1 solution file: a round trip keeps every bit; other scenes, truncation,
+// corruption and other versions are rejected with InputError.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "core/error.h"
+#include "pass1_hmcr/pass1_solver.h"
+#include "pass1_hmcr/solution_file.h"
+#include "pass1_test_scenes.h"
+
+namespace twopass {
+namespace {
+
+std::filesystem::path temporaryFile(const std::string& name) {
+  return std::filesystem::path(TWOPASS_BINARY_DIR) / ("pass1_test_" + name + ".p1");
+}
+
+std::vector<char> readBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void writeBytes(const std::filesystem::path& file, const std::vector<char>& bytes) {
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+class Pass1SolutionFile : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new RenderScene(pass1test::cornellBox(true));
+    Pass1Settings settings;
+    settings.particles = 150'000;
+    solution_ = new Pass1Solution(solvePass1(*scene_, settings));
+    saveSolution(*solution_, temporaryFile("good"));
+  }
+  static void TearDownTestSuite() {
+    delete solution_;
+    delete scene_;
+  }
+  static RenderScene* scene_;
+  static Pass1Solution* solution_;
+};
+RenderScene* Pass1SolutionFile::scene_ = nullptr;
+Pass1Solution* Pass1SolutionFile::solution_ = nullptr;
+
+TEST_F(Pass1SolutionFile, RoundTripKeepsEveryBit) {
+  const Pass1Solution loaded = loadSolution(temporaryFile("good"), *scene_);
+  const Pass1Solution& s = *solution_;
+  ASSERT_EQ(loaded.hierarchy.elements().size(), s.hierarchy.elements().size());
+  EXPECT_EQ(0, std::memcmp(loaded.radiosity.data(), s.radiosity.data(), s.radiosity.size() * sizeof(Rgb)));
+  EXPECT_EQ(0, std::memcmp(loaded.irradiance.data(), s.irradiance.data(), s.irradiance.size() * sizeof(Rgb)));
+  ASSERT_EQ(loaded.links.size(), s.links.size());
+  for (size_t i = 0; i < s.links.size(); ++i) {
+    EXPECT_EQ(loaded.links.all()[i].source, s.links.all()[i].source);
+    EXPECT_EQ(loaded.links.all()[i].hits, s.links.all()[i].hits);
+  }
+  EXPECT_EQ(loaded.settings.particles, s.settings.particles);
+  EXPECT_EQ(loaded.statistics.particles, s.statistics.particles);
+  // Queries agree: leaf and value at a few points of every triangle.
+  for (uint32_t t = 0; t < scene_->triangleCount(); ++t)
+    for (auto [b1, b2] : {std::pair{0.2f, 0.3f}, {0.6f, 0.1f}, {0.05f, 0.9f}}) {
+      const ElementId a = s.leafAt(t, b1, b2, true), b = loaded.leafAt(t, b1, b2, true);
+      ASSERT_EQ(a, b);
+      EXPECT_EQ(s.radiosityOf(a), loaded.radiosityOf(b));
+    }
+}
+
+TEST_F(Pass1SolutionFile, RejectsAnotherScene) {
+  SceneDescription other = pass1test::cornellBox(true);
+  other.materials[0].baseColor.x = 0.5f;  // one albedo differs
+  const RenderScene otherScene(std::move(other));
+  EXPECT_THROW(loadSolution(temporaryFile("good"), otherScene), InputError);
+}
+
+TEST_F(Pass1SolutionFile, RejectsTruncatedCorruptAndOtherVersions) {
+  const std::vector<char> good = readBytes(temporaryFile("good"));
+  ASSERT_GT(good.size(), 1000u);
+  for (size_t keep : {size_t(0), size_t(5), size_t(31), good.size() / 2, good.size() - 1}) {
+    writeBytes(temporaryFile("bad"), std::vector<char>(good.begin(), good.begin() + long(keep)));
+    EXPECT_THROW(loadSolution(temporaryFile("bad"), *scene_), InputError) << "kept " << keep << " bytes";
+  }
+  for (size_t at : {size_t(40), good.size() / 3, good.size() - 3}) {
+    std::vector<char> corrupt = good;
+    corrupt[at] ^= 0x5a;
+    writeBytes(temporaryFile("bad"), corrupt);
+    EXPECT_THROW(loadSolution(temporaryFile("bad"), *scene_), InputError) << "byte " << at;
+  }
+  std::vector<char> oldVersion = good;
+  oldVersion[8] = char(kSolutionFileVersion - 1);
+  writeBytes(temporaryFile("bad"), oldVersion);
+  try {
+    loadSolution(temporaryFile("bad"), *scene_);
+    ADD_FAILURE() << "an old version was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("version"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loadSolution(temporaryFile("missing"), *scene_), InputError);
+}
+
+}  // namespace
+}  // namespace twopass
