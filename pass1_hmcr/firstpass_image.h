@@ -20,11 +20,18 @@ struct FirstPassImageSettings {
   uint64_t seed = 1;
 };
 
-// Layers: "" (R, G, B, A) and "elements" (R, G, B): a false colour per leaf element at the
-// first diffuse hit (black where there is none), to show the refinement. The solution's
-// corner values are built on demand when smooth shading needs them (hence non-const).
+// Layers, as the path tracer's where they share a name: "" (R, G, B, A); "albedo" (R, G, B):
+// base colour at the first diffuse hit, tinted by the specular chain before it; "N"
+// (X, Y, Z): unit shading normal at the first hit, facing the camera side; "Z": distance to
+// the first hit (infinity where the ray escapes); and "elements" (R, G, B): a false colour
+// per leaf element at the first diffuse hit (black where there is none), to show the
+// refinement. All but "elements" (first sample) are averages over the pixel's samples.
+// Metadata: method=firstpass, shading=flat|smooth, spp, seed, pass1Particles,
+// pass1Iterations, pass1Elements, pass1Leaves, pass1Links.
+// Smooth shading uses the solution's corner values when it has them, else builds a local
+// table (so a const solution, e.g. the one a Pass1IterationCallback sees, works as is).
 // Bit-identical for any thread count. Throws InputError for a bad resolution or camera.
-RenderedImage renderFirstPassImage(const RenderScene& scene, Pass1Solution& solution, const Camera& camera,
+RenderedImage renderFirstPassImage(const RenderScene& scene, const Pass1Solution& solution, const Camera& camera,
                                    const FirstPassImageSettings& settings);
 
 }  // namespace twopass

@@ -127,6 +127,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   float pathLength = 0;
   for (int depth = 0;; ++depth) {
     const std::optional<Hit> hit = scene.intersect(ray);
+    ++record.rays;
     if (!hit) {
       record.escapedPower += sumComponents(power);
       return record;
@@ -223,27 +224,29 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
       else if (canRefineSource) ++sLevel;
       else break;
     }
+    // Direct light from an emitter (no mirror or glass on the way) carries the sharp
+    // shadows, and clusters are blind to visibility: it lands no higher than the patch, so
+    // finely tessellated surfaces keep their shadows (and the penumbra test below runs).
+    const bool fromEmitter = source.id.kind() == ElementKind::Light ||
+                             !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance);
+    const bool direct = fromEmitter && !(record.flags & 1);
+    if (direct && r < clusterCount) r = clusterCount;
     if (r < clusterCount) {
       record.cluster = clusterPath[r];
     } else {
       int depth = r - clusterCount;
-      // Shadow boundaries: the power oracle does not see visibility. Where the receiving
-      // element's corners are not all visible from this particle's origin, its element
-      // straddles a shadow edge of this source point: go up to kShadowLevels deeper while
-      // the transfer stays above eps Phi_max / 64. Direct light only (particles straight
-      // from an emitter): its shadows are the sharp ones.
-      const bool fromEmitter = source.id.kind() == ElementKind::Light ||
-                               !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance);
-      if (fromEmitter && !(record.flags & 1) && lastTransfer > 0) {
-        constexpr int kShadowLevels = 3;
+      // Shadow boundaries (penumbrae): the power oracle does not see visibility. Where the
+      // receiving element's corners are not all visible from this particle's origin, the
+      // element straddles a shadow edge of this source point: descend while that holds, down
+      // to the minimum area, so leaves follow the penumbra wherever the direct light is worth
+      // an element at all (the oracle put the deposit at this depth).
+      if (direct && lastTransfer > 0) {
         const Vec3 origin = ray.origin;
         Vec2 o{0, 0}, e1{1, 0}, e2{0, 1}, st = record.uv;
         for (int k = 0; k < depth; ++k) ElementHierarchy::descendGeometry(patch.isQuad, st, o, e1, e2);
-        float transfer = lastTransfer;
-        for (int extra = 0; extra < kShadowLevels; ++extra) {
-          transfer *= 0.25f;
+        while (depth < 250) {
           const float childArea = patch.area * std::ldexp(1.0f, -2 * (depth + 1));
-          if (transfer < budget / 64 || childArea < ctx.minArea) break;
+          if (childArea < ctx.minArea) break;
           int visible = 0, corners = 0;
           const float shrink = 0.9f;  // just inside the element, off its edges
           const Vec2 centre = o + (e1 + e2) * (patch.isQuad ? 0.5f : 1.0f / 3.0f);
@@ -256,6 +259,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
             Ray shadow{offsetRayOrigin(corner, facing, toOrigin), origin - offsetRayOrigin(corner, facing, toOrigin),
                        0.999f};
             visible += scene.occluded(shadow) ? 0 : 1;
+            ++record.rays;
             ++corners;
           }
           if (visible == 0 || visible == corners) break;

@@ -34,6 +34,7 @@ struct ParticleRecord {
   uint8_t flags = 0;
   float escapedPower = 0;   // sum of RGB that left the scene
   float absorbedPower = 0;  // sum of RGB absorbed by mirrors and glass
+  uint32_t rays = 0;        // rays traced: path segments plus penumbra shadow rays
 };
 
 struct IterationContext {

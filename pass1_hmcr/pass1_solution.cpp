@@ -1,10 +1,8 @@
 #include "pass1_hmcr/pass1_solution.h"
 
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cstring>
-#include <unordered_map>
 
 #include "core/rng.h"
 #include "scene/render_scene.h"
@@ -17,13 +15,6 @@ Vec2 localCoordinates(const SurfaceElement& e, Vec2 uv) {
   const Vec2 d = uv - e.o;
   const float det = e.e1.x * e.e2.y - e.e1.y * e.e2.x;
   return {(d.x * e.e2.y - d.y * e.e2.x) / det, (e.e1.x * d.y - e.e1.y * d.x) / det};
-}
-
-uint64_t paramKey(Vec2 p) {
-  uint32_t a, b;
-  std::memcpy(&a, &p.x, 4);
-  std::memcpy(&b, &p.y, 4);
-  return (uint64_t(a) << 32) | b;
 }
 
 }  // namespace
@@ -127,8 +118,7 @@ size_t Pass1Solution::leafCount() const {
 
 size_t Pass1Solution::bytesUsed() const {
   return hierarchy.bytesUsed() + (radiosity.capacity() + irradiance.capacity()) * sizeof(Rgb) + links.bytesUsed() +
-         clusterAreaPrefix_.capacity() * sizeof(double) + cornerOffset_.capacity() * 4 +
-         (cornerRadiosity_.capacity() + cornerIrradiance_.capacity()) * sizeof(Rgb);
+         clusterAreaPrefix_.capacity() * sizeof(double) + corners_.bytesUsed();
 }
 
 void Pass1Solution::prepareQueries() {
@@ -138,95 +128,19 @@ void Pass1Solution::prepareQueries() {
     clusterAreaPrefix_[i + 1] = clusterAreaPrefix_[i] + hierarchy.patches()[order[i]].area;
 }
 
-void Pass1Solution::buildCornerValues() {
-  const auto& elements = hierarchy.elements();
-  cornerOffset_.assign(elements.size(), kNoIndex);
-  uint32_t next = 0;
-  for (uint32_t e = 0; e < elements.size(); ++e)
-    if (elements[e].isLeaf()) {
-      cornerOffset_[e] = next;
-      next += 4;
-    }
-  cornerRadiosity_.assign(next, Rgb(0.0f));
-  cornerIrradiance_.assign(next, Rgb(0.0f));
-  const size_t patchCount = hierarchy.patches().size();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, patchCount * 2, 64), [&](const tbb::blocked_range<size_t>& r) {
-    struct Vertex {
-      Rgb b{0.0f}, h{0.0f};
-      float weight = 0;
-    };
-    std::vector<uint32_t> leaves, stack;
-    std::unordered_map<uint64_t, Vertex> vertices;
-    for (size_t job = r.begin(); job < r.end(); ++job) {
-      const uint32_t patch = uint32_t(job / 2);
-      const uint32_t root = hierarchy.rootOf(patch, job % 2 == 1);
-      if (root == kNoIndex || !hierarchy.patches()[patch].diffuse) continue;
-      const bool isQuad = hierarchy.patches()[patch].isQuad;
-      const int cornerCount = isQuad ? 4 : 3;
-      auto corner = [&](const SurfaceElement& e, int k) {
-        static constexpr float kQuad[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-        static constexpr float kTri[3][2] = {{0, 0}, {1, 0}, {0, 1}};
-        const float s = isQuad ? kQuad[k][0] : kTri[k][0], t = isQuad ? kQuad[k][1] : kTri[k][1];
-        return e.o + e.e1 * s + e.e2 * t;
-      };
-      leaves.clear();
-      vertices.clear();
-      stack.assign(1, root);
-      while (!stack.empty()) {
-        const uint32_t e = stack.back();
-        stack.pop_back();
-        if (elements[e].isLeaf()) leaves.push_back(e);
-        else for (uint32_t k = 0; k < 4; ++k) stack.push_back(elements[e].firstChild + k);
-      }
-      // Corner = area-weighted average of the leaves touching it.
-      for (uint32_t e : leaves)
-        for (int k = 0; k < cornerCount; ++k) {
-          Vertex& v = vertices[paramKey(corner(elements[e], k))];
-          v.b += reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * elements[e].area;
-          v.h += irradiance[e] * elements[e].area;
-          v.weight += elements[e].area;
-        }
-      for (auto& [key, v] : vertices) {
-        v.b /= v.weight;
-        v.h /= v.weight;
-      }
-      // Hanging vertices (on the inside of a coarser leaf's edge) take the value of that
-      // edge's interpolation, coarse leaves first, so neighbours agree along the edge.
-      std::stable_sort(leaves.begin(), leaves.end(),
-                       [&](uint32_t a, uint32_t b) { return elements[a].level < elements[b].level; });
-      auto fixEdge = [&](auto&& self, Vec2 a, Vec2 b, int depth) -> void {
-        if (depth > 24) return;
-        const Vec2 m = (a + b) * 0.5f;
-        auto it = vertices.find(paramKey(m));
-        if (it == vertices.end()) return;
-        const Vertex& va = vertices.at(paramKey(a));
-        const Vertex& vb = vertices.at(paramKey(b));
-        it->second.b = (va.b + vb.b) * 0.5f;
-        it->second.h = (va.h + vb.h) * 0.5f;
-        self(self, a, m, depth + 1);
-        self(self, m, b, depth + 1);
-      };
-      for (uint32_t e : leaves)
-        for (int k = 0; k < cornerCount; ++k)
-          fixEdge(fixEdge, corner(elements[e], k), corner(elements[e], (k + 1) % cornerCount), 0);
-      for (uint32_t e : leaves)
-        for (int k = 0; k < cornerCount; ++k) {
-          const Vertex& v = vertices[paramKey(corner(elements[e], k))];
-          cornerRadiosity_[cornerOffset_[e] + uint32_t(k)] = v.b;
-          cornerIrradiance_[cornerOffset_[e] + uint32_t(k)] = v.h;
-        }
-    }
-  });
-}
+void Pass1Solution::buildCornerValues() { corners_ = computeCornerValues(); }
 
-Rgb Pass1Solution::smoothValue(uint32_t triangle, float b1, float b2, bool frontFace,
-                               const std::vector<Rgb>& values) const {
+Rgb Pass1Solution::smoothValue(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace,
+                               bool wantIrradiance) const {
   const ElementId leaf = leafAt(triangle, b1, b2, frontFace);
-  if (!leaf.valid()) return Rgb(0.0f);
+  // A table built before later refinement has no slot for the new leaves: fall back to flat.
+  if (!leaf.valid() || leaf.index() >= corners.offset.size() || corners.offset[leaf.index()] == kNoIndex)
+    return wantIrradiance ? irradianceOf(leaf) : reflectedRadiosityOf(leaf);
+  const std::vector<Rgb>& values = wantIrradiance ? corners.irradiance : corners.radiosity;
   const SurfaceElement& e = hierarchy.elements()[leaf.index()];
   const Vec2 st = localCoordinates(e, hierarchy.patchParameters(triangle, b1, b2));
   const float s = std::clamp(st.x, 0.0f, 1.0f), t = std::clamp(st.y, 0.0f, 1.0f);
-  const Rgb* c = &values[cornerOffset_[leaf.index()]];
+  const Rgb* c = &values[corners.offset[leaf.index()]];
   if (hierarchy.patches()[e.patch].isQuad)
     return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
   const float w0 = std::max(0.0f, 1 - s - t);
@@ -234,11 +148,21 @@ Rgb Pass1Solution::smoothValue(uint32_t triangle, float b1, float b2, bool front
 }
 
 Rgb Pass1Solution::smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const {
-  return smoothValue(triangle, b1, b2, frontFace, cornerRadiosity_);
+  return smoothValue(corners_, triangle, b1, b2, frontFace, false);
 }
 
 Rgb Pass1Solution::smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const {
-  return smoothValue(triangle, b1, b2, frontFace, cornerIrradiance_);
+  return smoothValue(corners_, triangle, b1, b2, frontFace, true);
+}
+
+Rgb Pass1Solution::smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
+                                            bool frontFace) const {
+  return smoothValue(corners, triangle, b1, b2, frontFace, false);
+}
+
+Rgb Pass1Solution::smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2,
+                                    bool frontFace) const {
+  return smoothValue(corners, triangle, b1, b2, frontFace, true);
 }
 
 uint64_t hashSceneForPass1(const RenderScene& scene) {

@@ -19,6 +19,9 @@ struct Pass1Statistics {
   uint32_t iterations = 0;
   uint32_t incrementalIterations = 0;
   uint64_t particles = 0;
+  // Rays the particles traced (path segments and penumbra shadow rays); not kept in the
+  // solution file (0 after loading one).
+  uint64_t rays = 0;
   double seconds = 0;
   // Energy bookkeeping (luminance-free: sums of RGB, W). Emitted = absorbed + escaped +
   // unshot (still to be distributed) during the incremental phase.
@@ -29,6 +32,17 @@ struct Pass1Statistics {
   double unshotFraction = 0;  // of the emitted power, at the end
   double relativeStandardError = 0;  // estimate after the regular phase (0 if none ran)
   uint64_t linksMergedIntoParents = 0;
+};
+
+// Corner values for smooth shading, per leaf (3 or 4 slots from offset[leaf]): reflected
+// radiosity and irradiance. Built from a (const) solution, so a caller that must not touch
+// the solution (the progressive preview) can keep its own table.
+struct CornerValues {
+  std::vector<uint32_t> offset;  // per element; kNoIndex for interior elements
+  std::vector<Rgb> radiosity;
+  std::vector<Rgb> irradiance;
+  bool empty() const { return offset.empty(); }
+  size_t bytesUsed() const { return offset.capacity() * 4 + (radiosity.capacity() + irradiance.capacity()) * sizeof(Rgb); }
 };
 
 // A link arriving at a receiver, with enough of the source to sample a point on it.
@@ -59,11 +73,20 @@ class Pass1Solution {
   // Smooth (Gouraud-style) value at a surface point: interpolation of corner values, each
   // corner the area-weighted average of the leaves of the patch side touching it, hanging
   // corners (T-junctions) replaced by the interpolation along the coarser neighbour's edge.
+  // Corners shared by neighbouring patches that are (nearly) coplanar with the same material
+  // and share the vertex are averaged over all of them, and hanging corners along such a
+  // shared edge follow the coarser side, so flat walls made of many triangles show no seams.
   // Needs buildCornerValues(). Returns reflected radiosity or irradiance.
   Rgb smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const;
   Rgb smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const;
   void buildCornerValues();
-  bool hasCornerValues() const { return !cornerOffset_.empty(); }
+  bool hasCornerValues() const { return !corners_.empty(); }
+  const CornerValues& cornerValues() const { return corners_; }
+  // The same from an explicit table (computeCornerValues() of this solution's current state).
+  CornerValues computeCornerValues() const;
+  Rgb smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
+                               bool frontFace) const;
+  Rgb smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace) const;
 
   // Links arriving at `leaf`, its ancestor elements and its ancestor clusters.
   void linksArriving(ElementId leaf, std::vector<LinkView>& out) const;
@@ -82,12 +105,10 @@ class Pass1Solution {
   void prepareQueries();
 
  private:
-  Rgb smoothValue(uint32_t triangle, float b1, float b2, bool frontFace, const std::vector<Rgb>& values) const;
+  Rgb smoothValue(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace,
+                  bool wantIrradiance) const;
   std::vector<double> clusterAreaPrefix_;  // over hierarchy.clusterPatchOrder()
-  // Per leaf: corner values (3 or 4) for smooth shading, reflected radiosity and irradiance.
-  std::vector<uint32_t> cornerOffset_;
-  std::vector<Rgb> cornerRadiosity_;
-  std::vector<Rgb> cornerIrradiance_;
+  CornerValues corners_;  // built by buildCornerValues()
 };
 
 // A hash of everything pass 1 depends on: geometry, materials, textures, lights.

@@ -30,7 +30,7 @@ class Solver {
   Solver(const RenderScene& scene, const Pass1Settings& settings, Pass1Solution& solution)
       : scene_(scene), settings_(settings), sol_(solution), lights_(scene) {}
 
-  void run(const ProgressCallback& progress, const CancelToken* cancel);
+  void run(const ProgressCallback& progress, const CancelToken* cancel, const Pass1IterationCallback& onIteration);
 
  private:
   Rgb emissionOf(uint32_t element) const {
@@ -135,6 +135,7 @@ std::vector<ShootingSource> Solver::collectSources(bool includeLights, double* t
 void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits) {
   ElementHierarchy& h = sol_.hierarchy;
   for (const ParticleRecord& r : records) {
+    sol_.statistics.rays += r.rays;
     escaped_ += r.escapedPower;
     absorbedSpecular_ += r.absorbedPower;
     if (r.patch == kNoIndex) continue;
@@ -277,7 +278,8 @@ std::string humanCount(double v) {
   return buffer;
 }
 
-void Solver::run(const ProgressCallback& progress, const CancelToken* cancel) {
+void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
+                 const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
@@ -415,6 +417,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel) {
       update.detail = detail;
       progress(update);
     }
+    if (onIteration) {
+      sol_.prepareQueries();  // the cluster sampling table follows the hierarchy
+      onIteration(sol_, stats.iterations);
+    }
   }
   stats.seconds = elapsed();
   sol_.prepareQueries();
@@ -423,10 +429,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel) {
 }  // namespace
 
 Pass1Solution solvePass1(const RenderScene& scene, const Pass1Settings& settings, const ProgressCallback& progress,
-                         const CancelToken* cancel) {
+                         const CancelToken* cancel, const Pass1IterationCallback& onIteration) {
   Pass1Solution solution;
   Solver solver(scene, settings, solution);
-  solver.run(progress, cancel);
+  solver.run(progress, cancel, onIteration);
   return solution;
 }
 

@@ -12,58 +12,69 @@
 namespace twopass {
 namespace {
 
-// Distance from (x, z) to the short block's footprint outline, negative inside.
-double signedDistanceToShortBlock(double x, double z) {
-  const std::array<std::array<double, 2>, 4> p = {{{0.130, 0.065}, {0.082, 0.225}, {0.240, 0.272}, {0.290, 0.114}}};
-  double best = 1e9;
-  bool inside = false;
-  for (int i = 0, j = 3; i < 4; j = i++) {
-    const double ax = p[j][0], az = p[j][1], bx = p[i][0], bz = p[i][1];
-    const double ex = bx - ax, ez = bz - az;
-    const double t = std::clamp(((x - ax) * ex + (z - az) * ez) / (ex * ex + ez * ez), 0.0, 1.0);
-    best = std::min(best, std::hypot(x - ax - t * ex, z - az - t * ez));
-    if ((az > z) != (bz > z) && x < ax + (z - az) / (bz - az) * ex) inside = !inside;
-  }
-  return inside ? -best : best;
+// How much of the lamp a point sees: the fraction of a 6 x 6 grid of lamp points (cell
+// centres) whose segment to the point is unblocked. 0: umbra, 1: fully lit, else penumbra.
+double lampVisibility(const RenderScene& scene, Vec3 point, Vec3 normal) {
+  const float x0 = 0.213f, x1 = 0.343f, z0 = 0.227f, z1 = 0.332f, y = 0.5488f;
+  constexpr int kGrid = 6;
+  int visible = 0;
+  const Vec3 origin = point + normal * 1e-4f;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j) {
+      const Vec3 lamp{x0 + (x1 - x0) * (float(i) + 0.5f) / kGrid, y, z0 + (z1 - z0) * (float(j) + 0.5f) / kGrid};
+      visible += scene.occluded(Ray{origin, lamp - origin, 0.999f}) ? 0 : 1;
+    }
+  return double(visible) / double(kGrid * kGrid);
 }
 
-// NOT MET YET (see the pass-1 report): with the power oracle, the discontinuity splits and
-// the shadow-ray refinement of direct light, 3e6 particles give 16k leaves/m^2 in the
-// shadow-side band and 23k in the back wall's centre square (which holds the tall block's
-// penumbra, so it is refined for the same reason). Kept, disabled, until the comparison
-// region and the refinement are settled.
-TEST(Pass1Refinement, DISABLED_FinerAlongTheBlockShadowThanInTheMiddleOfTheBackWall) {
+// The demand: refinement follows the blocks' shadow boundaries. Compared: floor
+// leaves inside a penumbra (computed from the lamp and the blocks by the shadow rays above,
+// at the leaf's centroid) against back-wall leaves of the wall's middle that are fully lit
+// at every corner and the centroid (so outside the tall block's penumbra on that wall).
+TEST(Pass1Refinement, FinerAlongTheBlockShadowThanInTheMiddleOfTheBackWall) {
   RenderScene scene(pass1test::cornellBox(true));
   Pass1Settings settings;
-  settings.particles = 3'000'000;
+  settings.particles = 2'000'000;
   const Pass1Solution s = solvePass1(scene, settings);
   const auto& d = scene.description();
   const uint32_t floorPatch = s.hierarchy.patchOfTriangle(d.objects[pass1test::objectNamed(d, "floor")].firstTriangle);
   const uint32_t backPatch = s.hierarchy.patchOfTriangle(d.objects[pass1test::objectNamed(d, "back")].firstTriangle);
-  double bandArea = 0, centreArea = 0;
-  size_t bandLeaves = 0, centreLeaves = 0;
+  double penumbraArea = 0, litArea = 0;
+  size_t penumbraLeaves = 0, litLeaves = 0, penumbraLeavesAtMinimum = 0;
+  const double minArea = settings.minAreaFraction * s.hierarchy.totalDiffuseArea();
   const auto& elements = s.hierarchy.elements();
   for (uint32_t e = 0; e < elements.size(); ++e) {
     if (!elements[e].isLeaf() || elements[e].backSide) continue;
     const Vec3 c = s.hierarchy.elementCentroid(e);
+    const Vec3 n = s.hierarchy.elementNormal(e);
     if (elements[e].patch == floorPatch) {
-      // The shadow side: away from the lamp's centre (0.278, 0.2795) seen from the block's
-      // centre (0.186, 0.169), where the block's shadow begins at its base.
-      const double dist = signedDistanceToShortBlock(c.x, c.z);
-      const bool shadowSide = (c.x - 0.186) * (0.186 - 0.278) + (c.z - 0.169) * (0.169 - 0.2795) > 0;
-      if (shadowSide && dist > 0 && dist < 0.02) {
-        ++bandLeaves;
-        bandArea += elements[e].area;
+      const double v = lampVisibility(scene, c, n);
+      if (v > 0 && v < 1) {
+        ++penumbraLeaves;
+        penumbraArea += elements[e].area;
+        penumbraLeavesAtMinimum += elements[e].area < 4 * minArea;
       }
-    } else if (elements[e].patch == backPatch && std::fabs(c.x - 0.278) < 0.1 && std::fabs(c.y - 0.274) < 0.1) {
-      ++centreLeaves;
-      centreArea += elements[e].area;
+    } else if (elements[e].patch == backPatch && std::fabs(c.x - 0.278) < 0.15 && std::fabs(c.y - 0.274) < 0.15) {
+      Vec3 corners[4];
+      const int count = s.hierarchy.elementCorners(e, corners);
+      bool lit = lampVisibility(scene, c, n) == 1.0;
+      for (int k = 0; k < count && lit; ++k) lit = lampVisibility(scene, c + (corners[k] - c) * 0.999f, n) == 1.0;
+      if (lit) {
+        ++litLeaves;
+        litArea += elements[e].area;
+      }
     }
   }
-  ASSERT_GT(bandLeaves, 0u);
-  ASSERT_GT(centreLeaves, 0u);
-  const double bandDensity = double(bandLeaves) / bandArea, centreDensity = double(centreLeaves) / centreArea;
-  EXPECT_GT(bandDensity, 2.0 * centreDensity) << bandLeaves << " band leaves, " << centreLeaves << " centre leaves, densities " << bandDensity << " " << centreDensity;
+  ASSERT_GT(penumbraLeaves, 0u);
+  ASSERT_GT(litLeaves, 0u);
+  const double penumbraDensity = double(penumbraLeaves) / penumbraArea, litDensity = double(litLeaves) / litArea;
+  // Before the penumbra criterion went down to the minimum area: 9 times; now 16 times.
+  EXPECT_GT(penumbraDensity, 10.0 * litDensity)
+      << penumbraLeaves << " penumbra leaves (" << penumbraArea << " m^2), " << litLeaves << " lit leaves ("
+      << litArea << " m^2), densities " << penumbraDensity << " " << litDensity << " per m^2";
+  // Most penumbra leaves are as small as allowed (the rest straddle no shadow edge of the
+  // points that happened to shoot at them).
+  EXPECT_GT(double(penumbraLeavesAtMinimum), 0.5 * double(penumbraLeaves)) << penumbraLeavesAtMinimum;
 }
 
 TEST(Pass1Refinement, ClosedUniformBoxWithCoarseOracleStaysUnrefined) {
