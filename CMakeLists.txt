@@ -59,6 +59,7 @@ add_subdirectory(scene)
 add_subdirectory(image)
 add_subdirectory(path_tracer)
 add_subdirectory(pass1_hmcr)
+add_subdirectory(pass2_gather)
 add_subdirectory(cli)
 
 if(TWOPASS_BUILD_TESTS)

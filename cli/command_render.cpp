@@ -1,16 +1,18 @@
 // `twopass render`: load, build the render-ready scene, run a method, write every output.
-#include <tbb/global_control.h>
-
 #include <chrono>
 #include <cmath>
 #include <iostream>
-#include <memory>
 
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
+#include "cli/render_setup.h"
 #include "core/error.h"
 #include "image/display_transform.h"
 #include "image/image_output.h"
+#include "pass1_hmcr/firstpass_image.h"
+#include "pass1_hmcr/pass1_solver.h"
+#include "pass1_hmcr/solution_file.h"
+#include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
 #include "scene/gltf/gltf_loader.h"
 #include "scene/render_scene.h"
@@ -19,10 +21,12 @@ namespace twopass::cli {
 namespace {
 
 constexpr int kDefaultWidth = 640;
-constexpr int kDefaultSamplesPerPixel = 64;
+constexpr int kDefaultPathSamples = 64;
+constexpr int kDefaultFirstPassSamples = 4;  // jitter and Fresnel choices only: no noise to average
+constexpr int kDefaultGatherSamples = 16;
 
 std::filesystem::path defaultScene() {
-  return std::filesystem::path(TWOPASS_SCENES_DIR) / "cornell-box" / "cornell-box.gltf";
+  return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
 }
 
 // The camera's aspect ratio decides the height unless --resolution gave both.
@@ -52,8 +56,110 @@ void validateDisplay(const DisplaySettings& display, const std::vector<std::file
   encodeForDisplay(probe, display);
 }
 
-void printWarnings(const SceneDescription& scene) {
-  for (const std::string& warning : scene.warnings) std::cerr << "twopass: warning: " << warning << "\n";
+struct RenderJob {
+  const RenderOptions& options;
+  const RenderScene& scene;
+  const Camera& camera;
+  int width = 0, height = 0;
+  CancelToken& cancel;
+  ProgressBar& progress;
+};
+
+struct MethodResult {
+  RenderedImage image;
+  std::string summary;
+  bool interrupted = false;
+};
+
+MethodResult renderPath(const RenderJob& job) {
+  PathTracerSettings settings;
+  settings.width = job.width;
+  settings.height = job.height;
+  settings.timeBudgetSeconds = job.options.timeBudgetSeconds;
+  // Under a time budget alone the sample count is open-ended.
+  settings.samplesPerPixel =
+      job.options.samplesPerPixel.value_or(job.options.timeBudgetSeconds > 0 ? 0 : kDefaultPathSamples);
+  settings.maxDepth = job.options.maxDepth;
+  settings.seed = job.options.seed;
+  PathRenderResult result = renderPathTraced(job.scene, job.camera, settings, job.cancel, job.progress.callback());
+  return {std::move(result.image),
+          std::to_string(result.samplesPerPixel) + " spp in " + std::to_string(result.seconds) + " s",
+          result.interrupted};
+}
+
+// Loads --pass1 FILE or computes pass 1 within `timeBudgetSeconds` (0: by particles).
+Pass1Solution obtainPass1(const RenderJob& job, double timeBudgetSeconds, const Pass1IterationCallback& onIteration) {
+  if (!job.options.pass1File.empty()) return loadSolution(job.options.pass1File, job.scene);
+  const Pass1Settings settings = makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed);
+  return solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration);
+}
+
+std::string describePass1(const RenderJob& job, const Pass1Solution& solution) {
+  const Pass1Statistics& s = solution.statistics;
+  return "pass 1: " + std::to_string(s.iterations) + " iterations, " + std::to_string(s.particles) + " particles, " +
+         std::to_string(solution.leafCount()) + " leaves, " + std::to_string(solution.links.size()) + " links" +
+         (job.options.pass1File.empty() ? " in " + std::to_string(s.seconds) + " s" : " (loaded)");
+}
+
+FirstPassImageSettings firstPassSettings(const RenderJob& job, bool forGather) {
+  FirstPassImageSettings imageSettings;
+  imageSettings.width = job.width;
+  imageSettings.height = job.height;
+  imageSettings.samplesPerPixel =
+      forGather ? kDefaultFirstPassSamples : job.options.samplesPerPixel.value_or(kDefaultFirstPassSamples);
+  imageSettings.maxSpecularDepth = job.options.maxDepth;
+  imageSettings.smooth = job.options.smoothShading;
+  imageSettings.seed = job.options.seed;
+  return imageSettings;
+}
+
+MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesystem::path>& outputs,
+                             const DisplaySettings& display) {
+  const FirstPassImageSettings imageSettings = firstPassSettings(job, false);
+  Pass1IterationCallback preview;
+  if (job.options.previewEvery > 0)
+    preview = [&](const Pass1Solution& current, uint32_t iteration) {
+      if (iteration % uint32_t(job.options.previewEvery) != 0) return;
+      const RenderedImage image = renderFirstPassImage(job.scene, current, job.camera, imageSettings);
+      for (const auto& output : outputs) writeImage(image, output, display);
+    };
+  const Pass1Solution solution = obtainPass1(job, job.options.timeBudgetSeconds, preview);
+  RenderedImage image = renderFirstPassImage(job.scene, solution, job.camera, imageSettings);
+  return {std::move(image), describePass1(job, solution), job.cancel.cancelled()};
+}
+
+// Pass 1 (or its file), then the per-pixel final gather. Under --time, pass 1 gets
+// --pass1-share of the budget and pass 2 whatever is left.
+MethodResult renderGather(const RenderJob& job, GatherMode mode) {
+  const auto start = std::chrono::steady_clock::now();
+  const double budget = job.options.timeBudgetSeconds;
+  const bool computePass1 = job.options.pass1File.empty();
+  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * job.options.pass1TimeShare : 0, {});
+  // Interrupted during pass 1: the rough image is all there is to show.
+  if (job.cancel.cancelled())
+    return {renderFirstPassImage(job.scene, solution, job.camera, firstPassSettings(job, true)),
+            describePass1(job, solution), true};
+  Pass2Settings settings;
+  settings.width = job.width;
+  settings.height = job.height;
+  settings.mode = mode;
+  settings.seed = job.options.seed;
+  settings.maxDepth = job.options.maxDepth;
+  if (job.options.alpha) settings.alpha = *job.options.alpha;
+  if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
+  if (budget > 0) {
+    const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    settings.timeBudgetSeconds = std::max(1e-3, budget - used);
+    settings.samplesPerPixel = job.options.samplesPerPixel.value_or(0);
+  } else {
+    settings.samplesPerPixel = job.options.samplesPerPixel.value_or(kDefaultGatherSamples);
+  }
+  Pass2RenderResult result =
+      renderFinalGather(job.scene, solution, job.camera, settings, job.cancel, job.progress.callback());
+  return {std::move(result.image),
+          describePass1(job, solution) + "; pass 2: " + std::to_string(result.samplesPerPixel) + " spp in " +
+              std::to_string(result.seconds) + " s",
+          result.interrupted};
 }
 
 }  // namespace
@@ -69,28 +175,20 @@ int runRender(const RenderOptions& options, CancelToken& cancel) {
   display.exposureStops = options.exposureStops;
   validateDisplay(display, outputs);
 
-  GltfLoadOptions loadOptions;
-  loadOptions.allowExternalFiles = options.allowExternalFiles;
-  SceneDescription description = loadGltfScene(scenePath, loadOptions);
-  printWarnings(description);
+  SceneDescription description = loadSceneWithWarnings(scenePath, options.allowExternalFiles);
   const Camera camera = selectCamera(description, options.camera);
-
-  std::unique_ptr<tbb::global_control> threadLimit;
-  if (options.threads > 0)
-    threadLimit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, options.threads);
-
-  PathTracerSettings settings;
-  chooseResolution(options, camera, settings.width, settings.height);
-  checkResolution(settings.width, settings.height);
-  settings.timeBudgetSeconds = options.timeBudgetSeconds;
-  // Under a time budget alone the sample count is open-ended; otherwise 64 by default.
-  settings.samplesPerPixel = options.samplesPerPixel.value_or(options.timeBudgetSeconds > 0 ? (1 << 24) : kDefaultSamplesPerPixel);
-  settings.maxDepth = options.maxDepth;
-  settings.seed = options.seed;
+  int width = 0, height = 0;
+  chooseResolution(options, camera, width, height);
+  checkResolution(width, height);
+  const auto threadLimit = limitThreads(options.threads);
 
   const RenderScene scene(std::move(description));
   ProgressBar progress(options.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
-  PathRenderResult result = renderPathTraced(scene, camera, settings, cancel, progress.callback());
+  const RenderJob job{options, scene, camera, width, height, cancel, progress};
+  MethodResult result = options.method == "firstpass" ? renderFirstPass(job, outputs, display)
+                        : options.method == "final"   ? renderGather(job, GatherMode::Final)
+                        : options.method == "guided"  ? renderGather(job, GatherMode::Guided)
+                                                      : renderPath(job);
   progress.finish();
 
   result.image.metadata.emplace_back("scene", std::filesystem::absolute(scenePath).string());
@@ -100,8 +198,8 @@ int runRender(const RenderOptions& options, CancelToken& cancel) {
     if (!options.quiet) std::cerr << "twopass: wrote " << output.string() << "\n";
   }
   if (!options.quiet)
-    std::cerr << "twopass: " << result.samplesPerPixel << " spp in " << result.seconds << " s"
-              << (result.interrupted ? " (interrupted)" : "") << "\n";
+    std::cerr << "twopass: " << options.method << ": " << result.summary << (result.interrupted ? " (interrupted)" : "")
+              << "\n";
   return result.interrupted ? kExitInterrupted : kExitOk;
 }
 

@@ -7,6 +7,7 @@
 namespace twopass::cli {
 
 int runRender(const RenderOptions& options, CancelToken& cancel);
+int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
 

@@ -28,6 +28,7 @@ extern "C" void onInterrupt(int) {
 int dispatch(const std::string& command, const std::vector<std::string>& args, twopass::CancelToken& cancel) {
   using namespace twopass::cli;
   if (command == "render") return runRender(parseRenderOptions(args), cancel);
+  if (command == "pass1") return runPassOne(parsePassOneOptions(args), cancel);
   if (command == "info") return runInfo(parseInfoOptions(args));
   if (command == "compare") return runCompare(parseCompareOptions(args));
   if (command == "help" || command == "--help" || command == "-h") {

@@ -62,6 +62,20 @@ void parseResolution(const std::string& text, int& width, int& height) {
   checkResolution(width, height);
 }
 
+// Pass-1 flags shared by `render` and `pass1`; false when `arg` is not one of them.
+bool parsePass1Flag(const std::string& arg, ArgumentCursor& cursor, Pass1Options& options) {
+  if (arg == "--particles") {
+    options.particles = parseInteger<uint64_t>(arg, cursor.value(arg), 1000, uint64_t(1) << 40);
+  } else if (arg == "--eps") {
+    options.eps = float(parseReal(arg, cursor.value(arg), 1e-9, 1.0));
+  } else if (arg == "--min-area") {
+    options.minAreaFraction = float(parseReal(arg, cursor.value(arg), 1e-12, 1.0));
+  } else {
+    return false;
+  }
+  return true;
+}
+
 [[noreturn]] void unknownOption(const std::string& command, const std::string& arg) {
   throw InputError("twopass " + command + ": unknown option '" + arg + "' (see twopass --help)");
 }
@@ -91,8 +105,10 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
     const std::string arg = cursor.take();
     if (arg == "--method") {
       options.method = cursor.value(arg);
-      if (options.method != "path")
-        throw InputError("option --method: unknown method '" + options.method + "' (available: path)");
+      if (options.method != "path" && options.method != "firstpass" && options.method != "final" &&
+          options.method != "guided")
+        throw InputError("option --method: unknown method '" + options.method +
+                         "' (available: final, guided, firstpass, path)");
     } else if (arg == "--camera") {
       options.camera = cursor.value(arg);
     } else if (arg == "--spp") {
@@ -119,6 +135,22 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       options.allowExternalFiles = true;
     } else if (arg == "--quiet" || arg == "-q") {
       options.quiet = true;
+    } else if (arg == "--pass1") {
+      options.pass1File = cursor.value(arg);
+    } else if (arg == "--shading") {
+      const std::string shading = cursor.value(arg);
+      if (shading != "smooth" && shading != "flat")
+        throw InputError("option --shading: expected smooth or flat, got '" + shading + "'");
+      options.smoothShading = shading == "smooth";
+    } else if (arg == "--preview-every") {
+      options.previewEvery = parseInteger<int>(arg, cursor.value(arg), 1, 1000000);
+    } else if (arg == "--alpha") {
+      options.alpha = float(parseReal(arg, cursor.value(arg), 1e-3, 1.0));
+    } else if (arg == "--short-ray") {
+      options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
+    } else if (arg == "--pass1-share") {
+      options.pass1TimeShare = parseReal(arg, cursor.value(arg), 0.01, 0.99);
+    } else if (parsePass1Flag(arg, cursor, options.pass1)) {
     } else if (!arg.empty() && arg[0] == '-') {
       unknownOption("render", arg);
     } else if (options.scene.empty()) {
@@ -127,6 +159,50 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       throw InputError("twopass render: more than one scene given ('" + options.scene.string() + "' and '" + arg + "')");
     }
   }
+  const bool twoPass = options.method != "path";
+  if (!twoPass && (!options.pass1File.empty() || options.previewEvery > 0 || options.pass1.particles ||
+                   options.pass1.eps || options.pass1.minAreaFraction))
+    throw InputError("options --pass1, --preview-every, --particles, --eps and --min-area need a two-pass method "
+                     "(--method final, guided or firstpass)");
+  if (options.previewEvery > 0 && options.method != "firstpass")
+    throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
+  if ((options.alpha || options.shortRayFactor) && options.method != "final" && options.method != "guided")
+    throw InputError("options --alpha and --short-ray need --method final or guided");
+  if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
+                                     options.pass1.minAreaFraction))
+    throw InputError("option --pass1 loads a saved solution: --preview-every, --particles, --eps and --min-area "
+                     "do not apply");
+  return options;
+}
+
+PassOneCommandOptions parsePassOneOptions(const std::vector<std::string>& args) {
+  PassOneCommandOptions options;
+  ArgumentCursor cursor(args);
+  while (!cursor.done()) {
+    const std::string arg = cursor.take();
+    if (arg == "-o" || arg == "--output") {
+      options.output = cursor.value(arg);
+    } else if (arg == "--time") {
+      options.timeBudgetSeconds = parseReal(arg, cursor.value(arg), 1e-3, 1e7);
+    } else if (arg == "--threads") {
+      options.threads = parseInteger<int>(arg, cursor.value(arg), 1, 4096);
+    } else if (arg == "--seed") {
+      options.seed = parseInteger<uint64_t>(arg, cursor.value(arg), 0, UINT64_MAX);
+    } else if (arg == "--allow-external-files") {
+      options.allowExternalFiles = true;
+    } else if (arg == "--quiet" || arg == "-q") {
+      options.quiet = true;
+    } else if (parsePass1Flag(arg, cursor, options.pass1)) {
+    } else if (!arg.empty() && arg[0] == '-') {
+      unknownOption("pass1", arg);
+    } else if (options.scene.empty()) {
+      options.scene = arg;
+    } else {
+      throw InputError("twopass pass1: more than one scene given");
+    }
+  }
+  if (options.scene.empty()) throw InputError("twopass pass1: no scene given (usage: twopass pass1 SCENE -o FILE)");
+  if (options.output.empty()) throw InputError("twopass pass1: no output file given (-o FILE)");
   return options;
 }
 
@@ -172,14 +248,17 @@ std::string usage() {
   return R"(usage: twopass COMMAND [options]
 
 commands:
-  render [SCENE]              render a glTF scene (default: the Cornell box in scenes/)
+  render [SCENE]              render a glTF scene (default: scenes/kitchen/kitchen.gltf)
+  pass1 SCENE -o FILE         compute pass 1 (radiosity) and save the view-independent solution
   info SCENE                  triangles, materials, lights, cameras, bounds and warnings
   compare IMAGE REFERENCE     RMSE, relative MSE, mean relative bias, worst pixel [--json]
 
 render options:
-  --method path               rendering method (the reference path tracer)
+  --method NAME               final (default: pass 1 + final gather), guided (unbiased, link-guided),
+                              firstpass (pass 1 shown directly) or path (the reference path tracer)
   --camera NAME|INDEX         camera of the file (default: the first; none: frame the scene)
-  --spp N                     samples per pixel (default 64, or unlimited under --time)
+  --spp N                     samples per pixel (default: path 64, final/guided 16, firstpass 4;
+                              unlimited under --time)
   --time SECONDS              wall-clock budget for the whole render
   --threads N                 worker threads (default: all cores)
   --resolution WxH            image size (default: 640 wide, height from the camera aspect)
@@ -191,6 +270,17 @@ render options:
   --ocio-config PATH          OCIO config (default: $OCIO, else the shipped config)
   --allow-external-files      let buffer and image URIs leave the scene's folder
   --quiet                     no progress output
+
+two-pass options (render --method final|guided|firstpass, and pass1):
+  --pass1 FILE                use a saved pass-1 solution instead of computing it (render only)
+  --particles N               pass-1 particle budget (default 1,000,000 unless --time is given)
+  --eps E                     refinement oracle threshold (default 5e-4)
+  --min-area F                smallest element, as a fraction of the total area (default 1e-6)
+  --shading smooth|flat       first-pass image: corner interpolation or element values (default smooth)
+  --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
+  --alpha A                   final/guided: BSDF share of the gather mixture (default 0.5)
+  --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
+  --pass1-share S             final/guided under --time: pass 1's share of the budget (default 0.25)
 
 exit codes: 0 success, 1 bad input, 2 system error, 3 interrupted
 )";

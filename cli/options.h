@@ -10,9 +10,16 @@
 
 namespace twopass::cli {
 
+// Options of pass 1 shared by `twopass pass1` and the two-pass render methods.
+struct Pass1Options {
+  std::optional<uint64_t> particles;  // default: the solver's, unless --time is given
+  std::optional<float> eps;
+  std::optional<float> minAreaFraction;
+};
+
 struct RenderOptions {
   std::filesystem::path scene;  // empty -> the default scene shipped in the repository
-  std::string method = "path";
+  std::string method = "final";  // final, guided, firstpass or path
   std::string camera;  // name or index; empty -> the first camera
   std::optional<int> samplesPerPixel;
   double timeBudgetSeconds = 0;  // 0 = no wall-clock limit
@@ -24,6 +31,26 @@ struct RenderOptions {
   std::string view;
   float exposureStops = 0;
   std::filesystem::path ocioConfig;
+  bool allowExternalFiles = false;
+  bool quiet = false;
+  // Two-pass methods.
+  Pass1Options pass1;
+  std::filesystem::path pass1File;  // load this solution instead of computing pass 1
+  bool smoothShading = true;        // firstpass: --shading smooth|flat
+  int previewEvery = 0;             // firstpass: write the image every K pass-1 iterations
+  std::optional<float> alpha;           // final/guided: BSDF share of the gather mixture
+  std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
+  double pass1TimeShare = 0.25;         // final/guided under --time: pass 1's share of the budget
+};
+
+// `twopass pass1 SCENE -o FILE`: compute and save the view-independent solution.
+struct PassOneCommandOptions {
+  std::filesystem::path scene;
+  std::filesystem::path output;
+  Pass1Options pass1;
+  double timeBudgetSeconds = 0;
+  int threads = 0;
+  uint64_t seed = 1;
   bool allowExternalFiles = false;
   bool quiet = false;
 };
@@ -41,6 +68,7 @@ struct CompareOptions {
 
 // Parsers throw InputError with a message naming the offending option.
 RenderOptions parseRenderOptions(const std::vector<std::string>& args);
+PassOneCommandOptions parsePassOneOptions(const std::vector<std::string>& args);
 InfoOptions parseInfoOptions(const std::vector<std::string>& args);
 CompareOptions parseCompareOptions(const std::vector<std::string>& args);
 

@@ -35,7 +35,7 @@ TEST(Cli, UnknownCommandFails) {
 TEST(Cli, RendersTinySceneToExrAndPng) {
   const auto dir = freshTestDir("render-tiny");
   writeTinyScene(dir);
-  const CommandResult r = runTwopass("render tiny.gltf --spp 4 --resolution 24x16 -o a.exr -o a.png --quiet", dir);
+  const CommandResult r = runTwopass("render tiny.gltf --method path --spp 4 --resolution 24x16 -o a.exr -o a.png --quiet", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_GT(fs::file_size(dir / "a.exr"), 0u);
   EXPECT_GT(fs::file_size(dir / "a.png"), 0u);
@@ -132,7 +132,7 @@ TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
   const auto scene = writeTinyScene(dir);
   const std::string exe = twopassExecutable().string();
   const std::string output = (dir / "partial.exr").string();
-  std::vector<std::string> args = {exe, "render", scene.string(), "--spp", "1000000", "--resolution", "64x64",
+  std::vector<std::string> args = {exe, "render", scene.string(), "--method", "path", "--spp", "1000000", "--resolution", "64x64",
                                    "-o", output, "--quiet"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

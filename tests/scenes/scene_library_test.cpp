@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "pass1_hmcr/firstpass_image.h"
+#include "pass1_hmcr/pass1_solver.h"
 #include "path_tracer/path_integrator.h"
 #include "scene/gltf/gltf_loader.h"
 #include "scene/render_scene.h"
@@ -25,6 +27,7 @@ struct SceneExpectation {
   std::set<std::string> expectedWarnings;  // substrings; each warning must match one
   std::set<std::string> camerasExpectedBlack;       // any light there would be a leak
   std::set<std::string> camerasLitOnlyViaSpecular;  // a tiny path-traced image may be black
+  std::string openPass1Problem;  // a known, open failure of pass 1 on this scene (the test is skipped)
 };
 
 std::vector<SceneExpectation> loadManifest() {
@@ -40,9 +43,21 @@ std::vector<SceneExpectation> loadManifest() {
     for (const auto& c : entry.value("camerasExpectedBlack", nlohmann::json::array())) e.camerasExpectedBlack.insert(c.get<std::string>());
     for (const auto& c : entry.value("camerasLitOnlyViaSpecular", nlohmann::json::array()))
       e.camerasLitOnlyViaSpecular.insert(c.get<std::string>());
+    e.openPass1Problem = entry.value("openPass1Problem", std::string());
     scenes.push_back(e);
   }
   return scenes;
+}
+
+// Beauty is RGBA: sums R, G and B only (alpha is 1 everywhere); counts non-finite values.
+double sumRgb(const ImageLayer& beauty, size_t& nonFinite) {
+  double sum = 0;
+  for (size_t i = 0; i < beauty.pixels.size(); ++i) {
+    if (i % 4 == 3) continue;
+    if (!std::isfinite(beauty.pixels[i])) ++nonFinite;
+    else sum += beauty.pixels[i];
+  }
+  return sum;
 }
 
 TEST(SceneLibrary, ManifestCoversEveryGltfFile) {
@@ -83,20 +98,38 @@ TEST_P(SceneLibrary, LoadsWithExpectedLightsAndRendersFinitePixels) {
     const PathRenderResult result = renderPathTraced(scene, camera, settings, cancel, nullptr);
     const ImageLayer* beauty = result.image.findLayer("");
     ASSERT_NE(beauty, nullptr);
-    // Beauty is RGBA: sum R, G and B only (alpha is 1 everywhere).
-    double sum = 0;
     size_t nonFinite = 0;
-    for (size_t i = 0; i < beauty->pixels.size(); ++i) {
-      if (i % 4 == 3) continue;
-      const float v = beauty->pixels[i];
-      if (!std::isfinite(v)) ++nonFinite;
-      else sum += v;
-    }
+    const double sum = sumRgb(*beauty, nonFinite);
     EXPECT_EQ(nonFinite, 0u) << expected.file << " camera " << camera.name;
     if (expected.camerasExpectedBlack.count(camera.name)) {
       EXPECT_EQ(sum, 0.0) << expected.file << " camera " << camera.name << " should see no light (a leak)";
     } else if (!expected.camerasLitOnlyViaSpecular.count(camera.name)) {
       EXPECT_GT(sum, 0.0) << expected.file << " camera " << camera.name << " renders black";
+    }
+  }
+}
+
+TEST_P(SceneLibrary, PassOneSolvesAndTheFirstPassImageIsFiniteAndLit) {
+  const SceneExpectation& expected = GetParam();
+  if (!expected.openPass1Problem.empty()) GTEST_SKIP() << "open pass-1 problem: " << expected.openPass1Problem;
+  const RenderScene scene(loadGltfScene(kScenesDir / expected.file));
+  Pass1Settings settings;
+  settings.particles = 100'000;
+  const Pass1Solution solution = solvePass1(scene, settings);
+  EXPECT_GT(solution.leafCount(), 0u);
+  for (const Camera& camera : scene.description().cameras) {
+    FirstPassImageSettings imageSettings;
+    imageSettings.width = 24;
+    imageSettings.height = 16;
+    imageSettings.samplesPerPixel = 1;
+    const RenderedImage image = renderFirstPassImage(scene, solution, camera, imageSettings);
+    size_t nonFinite = 0;
+    const double sum = sumRgb(*image.findLayer(""), nonFinite);
+    EXPECT_EQ(nonFinite, 0u) << expected.file << " camera " << camera.name;
+    if (expected.camerasExpectedBlack.count(camera.name)) {
+      EXPECT_EQ(sum, 0.0) << expected.file << " camera " << camera.name << ": light leaked into pass 1's solution";
+    } else {
+      EXPECT_GT(sum, 0.0) << expected.file << " camera " << camera.name << " is black in the first pass";
     }
   }
 }

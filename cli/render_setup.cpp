@@ -1,0 +1,33 @@
+#include "cli/render_setup.h"
+
+#include <iostream>
+
+#include "scene/gltf/gltf_loader.h"
+
+namespace twopass::cli {
+
+SceneDescription loadSceneWithWarnings(const std::filesystem::path& scene, bool allowExternalFiles) {
+  GltfLoadOptions loadOptions;
+  loadOptions.allowExternalFiles = allowExternalFiles;
+  SceneDescription description = loadGltfScene(scene, loadOptions);
+  for (const std::string& warning : description.warnings) std::cerr << "twopass: warning: " << warning << "\n";
+  return description;
+}
+
+std::unique_ptr<tbb::global_control> limitThreads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
+}
+
+Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed) {
+  Pass1Settings settings;
+  settings.seed = seed;
+  settings.timeBudgetSeconds = timeBudgetSeconds;
+  // A time budget alone decides when to stop; an explicit particle count is a second limit.
+  settings.particles = options.particles.value_or(timeBudgetSeconds > 0 ? 0 : settings.particles);
+  if (options.eps) settings.eps = *options.eps;
+  if (options.minAreaFraction) settings.minAreaFraction = *options.minAreaFraction;
+  return settings;
+}
+
+}  // namespace twopass::cli

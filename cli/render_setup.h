@@ -1,0 +1,22 @@
+// What every command that renders or solves shares: loading the scene with its warnings
+// printed, the thread limit, and the pass-1 settings from the command line.
+#pragma once
+
+#include <tbb/global_control.h>
+
+#include <memory>
+
+#include "cli/options.h"
+#include "pass1_hmcr/pass1_settings.h"
+#include "scene/scene_description.h"
+
+namespace twopass::cli {
+
+SceneDescription loadSceneWithWarnings(const std::filesystem::path& scene, bool allowExternalFiles);
+
+// Limits TBB to `threads` workers for the lifetime of the returned object (0: all cores).
+std::unique_ptr<tbb::global_control> limitThreads(int threads);
+
+Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed);
+
+}  // namespace twopass::cli

@@ -1,0 +1,251 @@
+#include "pass2_gather/gather_integrator.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_scheduler_observer.h>
+#include <xmmintrin.h>
+#include <pmmintrin.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "pass2_gather/gather_mixture.h"
+#include "pass2_gather/gather_tracer.h"
+#include "scene/camera_rays.h"
+#include "scene/light_sampler.h"
+
+namespace twopass {
+
+namespace {
+
+constexpr int kTileSize = 16;
+
+// Flush-to-zero / denormals-are-zero on every render thread, as the path tracer does (its
+// helpers are private to path_integrator.cpp): denormals are ~100x slower, and the same
+// mode everywhere keeps results independent of which thread ran a tile.
+void enableFlushToZero() {
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+class FlushToZeroObserver : public tbb::task_scheduler_observer {
+ public:
+  FlushToZeroObserver() { observe(true); }
+  ~FlushToZeroObserver() override { observe(false); }
+  void on_scheduler_entry(bool) override { enableFlushToZero(); }
+};
+
+class ScopedFlushToZero {
+ public:
+  ScopedFlushToZero() : saved_(_mm_getcsr()) { enableFlushToZero(); }
+  ~ScopedFlushToZero() { _mm_setcsr(saved_); }
+  ScopedFlushToZero(const ScopedFlushToZero&) = delete;
+  ScopedFlushToZero& operator=(const ScopedFlushToZero&) = delete;
+
+ private:
+  unsigned saved_;
+};
+
+struct Tile {
+  int x0, y0, x1, y1;
+};
+
+// Per-pixel sums in double, added in sample order: a pixel's value does not depend on how
+// samples were split into passes or tiles.
+struct Accumulator {
+  static constexpr int kRgbLayers = 6;  // radiance, direct, indirect, firstpass, albedo, normal
+  std::vector<double> rgb, depth;
+  std::vector<uint32_t> samples, depthSamples;
+  explicit Accumulator(size_t pixels)
+      : rgb(size_t(kRgbLayers) * 3 * pixels), depth(pixels), samples(pixels), depthSamples(pixels) {}
+  double* at(size_t pixel) { return &rgb[size_t(kRgbLayers) * 3 * pixel]; }
+  const double* at(size_t pixel) const { return &rgb[size_t(kRgbLayers) * 3 * pixel]; }
+};
+
+void validate(const Pass2Settings& s) {
+  if (s.width <= 0 || s.height <= 0)
+    throw InputError("pass 2: resolution " + std::to_string(s.width) + " x " + std::to_string(s.height) +
+                     " is not positive");
+  if (s.samplesPerPixel < 0) throw InputError("pass 2: samples per pixel must not be negative");
+  if (!(s.timeBudgetSeconds >= 0) || !std::isfinite(s.timeBudgetSeconds))
+    throw InputError("pass 2: time budget must be a non-negative number of seconds");
+  if (s.samplesPerPixel == 0 && s.timeBudgetSeconds == 0)
+    throw InputError("pass 2: give a sample count or a time budget");
+  if (s.maxDepth < 0) throw InputError("pass 2: maximum depth must not be negative");
+  if (!(s.alpha > 0.0f && s.alpha <= 1.0f))
+    throw InputError("pass 2: alpha (BSDF share of the gather) must be in (0, 1]: without BSDF sampling light "
+                     "that pass 1 missed would be lost");
+  if (!(s.shortRayFactor >= 0.0f) || !std::isfinite(s.shortRayFactor))
+    throw InputError("pass 2: the short-ray factor must be a non-negative number");
+}
+
+void renderTile(const GatherTracer& tracer, const Tile& tile, int width, uint32_t firstSample, uint32_t endSample,
+                Accumulator& acc, uint64_t& rays, uint64_t& nonFinite) {
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const size_t p = size_t(y) * size_t(width) + size_t(x);
+      double* sums = acc.at(p);
+      for (uint32_t s = firstSample; s < endSample; ++s) {
+        GatherSample g = tracer.trace(x, y, s);
+        rays += g.rays;
+        // One NaN would poison the pixel for good: drop the sample's light, but count it
+        // (reported in the metadata) so a numerical bug cannot hide.
+        if (!isFinite(g.radiance) || !isFinite(g.direct) || !isFinite(g.indirect)) {
+          g.radiance = g.direct = g.indirect = Rgb(0.0f);
+          ++nonFinite;
+        }
+        const Vec3 values[Accumulator::kRgbLayers] = {g.radiance, g.direct, g.indirect, g.firstPass, g.albedo, g.normal};
+        for (int l = 0; l < Accumulator::kRgbLayers; ++l)
+          for (int c = 0; c < 3; ++c) sums[3 * l + c] += values[l][c];
+        if (g.hitSomething) {
+          acc.depth[p] += g.depth;
+          acc.depthSamples[p] += 1;
+        }
+      }
+      acc.samples[p] = endSample;
+    }
+}
+
+RenderedImage resolve(const Accumulator& acc, const Pass2Settings& settings) {
+  const size_t pixels = size_t(settings.width) * size_t(settings.height);
+  RenderedImage image;
+  image.width = settings.width;
+  image.height = settings.height;
+  ImageLayer beauty{"", {"R", "G", "B", "A"}, std::vector<float>(4 * pixels)};
+  ImageLayer rgbLayers[4] = {{"direct", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
+                             {"indirect", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
+                             {"firstpass", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
+                             {"albedo", {"R", "G", "B"}, std::vector<float>(3 * pixels)}};
+  ImageLayer normal{"N", {"X", "Y", "Z"}, std::vector<float>(3 * pixels)};
+  ImageLayer depth{"Z", {"Z"}, std::vector<float>(pixels)};
+  for (size_t p = 0; p < pixels; ++p) {
+    const double n = acc.samples[p];
+    const double inv = n > 0 ? 1.0 / n : 0.0;
+    const double* sums = acc.at(p);
+    for (int c = 0; c < 3; ++c) {
+      beauty.pixels[4 * p + c] = float(sums[c] * inv);
+      for (int l = 0; l < 4; ++l) rgbLayers[l].pixels[3 * p + c] = float(sums[3 * (l + 1) + c] * inv);
+    }
+    beauty.pixels[4 * p + 3] = n > 0 ? 1.0f : 0.0f;
+    const double* nsum = sums + 15;
+    const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
+    if (len > 0)
+      for (int c = 0; c < 3; ++c) normal.pixels[3 * p + c] = float(nsum[c] / len);
+    depth.pixels[p] = acc.depthSamples[p] > 0 ? float(acc.depth[p] / acc.depthSamples[p]) : kInfinity;
+  }
+  image.layers = {std::move(beauty),       std::move(rgbLayers[0]), std::move(rgbLayers[1]), std::move(rgbLayers[2]),
+                  std::move(rgbLayers[3]), std::move(normal),       std::move(depth)};
+  return image;
+}
+
+}  // namespace
+
+Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solution& solution, const Camera& camera,
+                                    const Pass2Settings& settings, const CancelToken& cancel,
+                                    const ProgressCallback& progress) {
+  validate(settings);
+  const auto start = std::chrono::steady_clock::now();
+  GatherMixture mixture = [&] {
+    ScopedFlushToZero flush;
+    return GatherMixture(solution);
+  }();
+  Pass2RenderResult result = renderFinalGather(scene, mixture, camera, settings, cancel, progress);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (auto& [key, value] : result.image.metadata)
+    if (key == "renderSeconds") value = std::to_string(result.seconds);
+  return result;
+}
+
+Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixture& mixture, const Camera& camera,
+                                    const Pass2Settings& settings, const CancelToken& cancel,
+                                    const ProgressCallback& progress) {
+  validate(settings);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const char* method = settings.mode == GatherMode::Final ? "final" : "guided";
+
+  ScopedFlushToZero callerFlush;
+  FlushToZeroObserver workerFlush;
+  const PinholeCamera pinhole(camera, settings.width, settings.height);
+  const LightSampler lights(scene);
+  const GatherTracer tracer(scene, lights, mixture, pinhole, settings);
+
+  std::vector<Tile> tiles;
+  for (int y = 0; y < settings.height; y += kTileSize)
+    for (int x = 0; x < settings.width; x += kTileSize)
+      tiles.push_back({x, y, std::min(x + kTileSize, settings.width), std::min(y + kTileSize, settings.height)});
+
+  Accumulator acc(size_t(settings.width) * size_t(settings.height));
+  const double setupSeconds = elapsed();  // not part of the per-sample cost
+  const bool timed = settings.timeBudgetSeconds > 0;
+  const uint32_t maxSamples = settings.samplesPerPixel > 0 ? uint32_t(settings.samplesPerPixel) : UINT32_MAX;
+  std::atomic<uint64_t> rays{0};
+  std::atomic<uint64_t> nonFiniteSamples{0};
+  std::atomic<bool> interrupted{false};
+  uint32_t completed = 0;
+  // Timed renders start with one sample per pixel and grow passes geometrically, each only
+  // if it is predicted to fit; untimed renders do everything in one pass.
+  uint32_t passSamples = timed ? 1u : maxSamples;
+
+  while (completed < maxSamples && passSamples > 0) {
+    const uint32_t first = completed, end = completed + passSamples;
+    std::atomic<size_t> tilesDone{0};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+      enableFlushToZero();  // also covers threads that joined before the observer existed
+      for (size_t t = range.begin(); t != range.end(); ++t) {
+        if (cancel.cancelled()) {
+          interrupted.store(true, std::memory_order_relaxed);
+          return;
+        }
+        uint64_t tileRays = 0, tileNonFinite = 0;
+        renderTile(tracer, tiles[t], settings.width, first, end, acc, tileRays, tileNonFinite);
+        rays.fetch_add(tileRays, std::memory_order_relaxed);
+        nonFiniteSamples.fetch_add(tileNonFinite, std::memory_order_relaxed);
+        const size_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
+        if (progress) {
+          const double passFraction = double(done) / double(tiles.size());
+          double fraction = settings.samplesPerPixel > 0
+                                ? (double(first) + passFraction * double(passSamples)) / double(maxSamples)
+                                : 0.0;
+          if (timed) fraction = std::max(fraction, elapsed() / settings.timeBudgetSeconds);
+          progress({"pass2", std::min(1.0, fraction),
+                    std::string(method) + ", spp " + std::to_string(first) + "+" + std::to_string(passSamples) +
+                        ", tile " + std::to_string(done) + "/" + std::to_string(tiles.size())});
+        }
+      }
+    });
+    if (interrupted.load()) break;
+    completed = end;
+    if (!timed) break;
+    const double used = elapsed();
+    const double perSample = (used - setupSeconds) / double(completed);
+    const double left = settings.timeBudgetSeconds - used;
+    const double fits = perSample > 0 ? std::floor(left / perSample) : double(completed);
+    passSamples = uint32_t(std::clamp(fits, 0.0, double(std::min(completed, maxSamples - completed))));
+  }
+
+  Pass2RenderResult result;
+  result.image = resolve(acc, settings);
+  result.samplesPerPixel = int(completed);
+  result.seconds = elapsed();
+  result.interrupted = interrupted.load();
+  result.raysTraced = rays.load();
+  result.nonFiniteSamples = nonFiniteSamples.load();
+  result.image.metadata = {{"method", method},
+                           {"spp", std::to_string(result.samplesPerPixel)},
+                           {"seed", std::to_string(settings.seed)},
+                           {"renderSeconds", std::to_string(result.seconds)},
+                           {"maxDepth", std::to_string(settings.maxDepth)},
+                           {"rays", std::to_string(result.raysTraced)},
+                           {"alpha", std::to_string(settings.alpha)},
+                           {"shortRayFactor", std::to_string(settings.shortRayFactor)}};
+  if (result.nonFiniteSamples > 0)
+    result.image.metadata.emplace_back("nonFiniteSamples", std::to_string(result.nonFiniteSamples));
+  return result;
+}
+
+}  // namespace twopass

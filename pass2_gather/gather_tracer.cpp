@@ -1,0 +1,223 @@
+#include "pass2_gather/gather_tracer.h"
+
+#include <cmath>
+
+#include "materials/bsdf.h"
+#include "materials/sampling.h"
+#include "path_tracer/pixel_sampler.h"
+
+namespace twopass {
+
+GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
+                           const PinholeCamera& camera, const Pass2Settings& settings)
+    : scene_(scene), lights_(lights), mixture_(mixture), solution_(mixture.solution()), camera_(camera),
+      settings_(settings) {}
+
+namespace {
+
+// A shadow ray from an (already offset) origin to a light sample; a point on an emitting
+// triangle is moved off that triangle the same way. (The path tracer has the same private
+// helper in path_tracer.cpp.)
+Ray shadowRay(const RenderScene& scene, const LightSampler& lights, Vec3 origin, const DirectLightSample& light) {
+  if (light.distance == kInfinity) return Ray{origin, light.direction, kInfinity};
+  Vec3 target = light.position;
+  if (!light.isDelta) {
+    SurfacePoint onLight;
+    onLight.position = light.position;
+    onLight.triangle = lights.lights()[light.light].index;
+    onLight.geometricNormal = scene.triangleNormal(onLight.triangle);
+    target = scene.spawnRayOrigin(onLight, -light.direction);
+  }
+  return Ray{origin, target - origin, 1.0f};
+}
+
+// Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
+void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
+  const TriangleGeometry& g = scene.description().geometry;
+  const Vec3 p0 = g.positions[g.indices[3 * triangle]];
+  const Vec3 e1 = g.positions[g.indices[3 * triangle + 1]] - p0, e2 = g.positions[g.indices[3 * triangle + 2]] - p0;
+  const Vec3 d = p - p0;
+  const float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2), d20 = dot(d, e1), d21 = dot(d, e2);
+  const float denominator = d00 * d11 - d01 * d01;
+  *b1 = std::clamp((d11 * d20 - d01 * d21) / denominator, 0.0f, 1.0f);
+  *b2 = std::clamp((d00 * d21 - d01 * d20) / denominator, 0.0f, 1.0f - *b1);
+}
+
+}  // namespace
+
+float GatherTracer::gatherPdf(std::span<const MixtureEntry> entries, float bsdfPdf, ElementId hitLeaf, float distance,
+                              float absCosHit) const {
+  const float share = GatherMixture::bsdfShare(entries, settings_.alpha);
+  if (share >= 1.0f) return bsdfPdf;
+  const float link = mixture_.linkPdf(entries, hitLeaf, distance, absCosHit);
+  return share * bsdfPdf + (1.0f - share) * link;
+}
+
+GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
+  const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
+  PixelSampler sampler(settings_.seed, pixel, sampleIndex);
+  const Vec2 film = sampler.next2D();
+  Ray ray = camera_.generateRay(float(x) + film.x, float(y) + film.y);
+
+  GatherSample out;
+  ++out.rays;
+  std::optional<Hit> hit = scene_.intersect(ray);
+  Rgb throughput(1.0f);
+  float radianceScale = 1.0f;  // product of the eta^2 factors in throughput, for roulette
+  bool afterSpecular = true;   // the camera is a "specular" vertex: emission counts fully
+  float previousPdf = 0;       // mixture pdf of the last gather direction
+  Vec3 previousPosition;
+  Rgb albedoTint(1.0f);
+  int diffuseVertices = 0;         // gathering points passed so far
+  float distanceSinceDiffuse = 0;  // along the path since the last gathering point
+  auto addLight = [&](Rgb value, bool direct) {
+    out.radiance += value;
+    (direct ? out.direct : out.indirect) += value;
+  };
+
+  std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
+  for (int depth = 0; hit; ++depth) {
+    const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
+    known.reset();
+    const Material& material = scene_.description().materials[point.material];
+    const Vec3 wo = -normalize(ray.direction);
+    distanceSinceDiffuse += hit->t * length(ray.direction);
+    if (depth == 0) {
+      out.hitSomething = true;
+      out.normal = point.frontFace ? point.shadingNormal : -point.shadingNormal;
+      out.depth = hit->t * length(ray.direction);
+    }
+
+    if (material.isEmissive()) {
+      const Rgb emitted = lights_.emittedRadiance(point.triangle, wo);
+      if (!isBlack(emitted)) {
+        // After a gather NEE could have produced this point too: MIS against the mixture.
+        const float weight =
+            afterSpecular ? 1.0f
+                          : powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
+        addLight(throughput * emitted * weight, diffuseVertices <= 1);
+      }
+    }
+    if (depth >= settings_.maxDepth) break;
+
+    const Rgb baseColor = scene_.baseColor(point);
+    const Bsdf bsdf(material.kind, baseColor, material.ior, point.shadingNormal, point.geometricNormal);
+    const bool diffuse = !bsdf.isSpecular();
+    const ElementId leaf = diffuse ? solution_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace) : ElementId{};
+    if (diffuse && diffuseVertices == 0) {
+      out.albedo = albedoTint * baseColor;
+      out.firstPass = throughput * solution_.radiosityOf(leaf) * kInvPi;
+    }
+    if (diffuse && diffuseVertices > 0 && settings_.mode == GatherMode::Final) {
+      const float elementSize = leaf.valid() ? std::sqrt(solution_.sourceArea(leaf)) : 0.0f;
+      if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
+        // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
+        addLight(throughput * solution_.reflectedRadiosityOf(leaf) * kInvPi, false);
+        break;
+      }
+    }
+
+    // Three stratified 2D sets per vertex, drawn even when unused so later dimensions keep
+    // their meaning: (light choice, lobe or technique choice), light point, direction/point.
+    const Vec2 uChoices = sampler.next2D();
+    const Vec2 uLightPoint = sampler.next2D();
+    const Vec2 uDirection = sampler.next2D();
+
+    if (diffuse) {
+      const std::span<const MixtureEntry> entries = mixture_.entriesOf(leaf);
+      const Vec3 origin = scene_.spawnRayOrigin(point, wo);
+      if (lights_.lightCount() > 0) {
+        const DirectLightSample light = lights_.sampleDirect(origin, uChoices.x, uLightPoint);
+        if (light.pdf > 0.0f && !isBlack(light.radiance)) {
+          const Rgb f = bsdf.evaluate(wo, light.direction);
+          if (!isBlack(f)) {
+            ++out.rays;
+            if (!scene_.occluded(shadowRay(scene_, lights_, origin, light))) {
+              float weight = 1.0f;
+              if (!light.isDelta) {
+                const uint32_t triangle = lights_.lights()[light.light].index;
+                const Vec3 n = scene_.triangleNormal(triangle);
+                float b1, b2;
+                barycentricsOf(scene_, triangle, light.position, &b1, &b2);
+                const ElementId lightLeaf = solution_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
+                const float mixturePdf = gatherPdf(entries, bsdf.pdf(wo, light.direction), lightLeaf, light.distance,
+                                                   std::fabs(dot(light.direction, n)));
+                weight = powerHeuristic(light.pdf, mixturePdf);
+              }
+              addLight(throughput * f * light.radiance * (weight / light.pdf), diffuseVertices == 0);
+            }
+          }
+        }
+      }
+
+      // The gather direction: one sample of the mixture.
+      const float share = GatherMixture::bsdfShare(entries, settings_.alpha);
+      const MixtureEntry* chosen = nullptr;
+      Vec3 direction, target;
+      if (uChoices.y < share) {
+        const std::optional<BsdfSample> s = bsdf.sample(wo, 0.0f, uDirection, TransportMode::Radiance);
+        if (!s) break;
+        direction = s->direction;
+      } else {
+        chosen = &GatherMixture::pick(entries, (uChoices.y - share) / (1.0f - share));
+        target = solution_.sampleSourcePoint(chosen->source, uDirection, nullptr, nullptr);
+        const Vec3 toTarget = target - origin;
+        const float d = length(toTarget);
+        if (!(d > 0.0f)) break;
+        direction = toTarget / d;
+      }
+      const Rgb f = bsdf.evaluate(wo, direction);
+      if (isBlack(f)) break;  // below the surface: zero contribution
+      const Ray next{scene_.spawnRayOrigin(point, direction), direction};
+      ++out.rays;
+      const std::optional<Hit> nextHit = scene_.intersect(next);
+      if (!nextHit) break;  // no environment light
+      const SurfacePoint nextPoint = scene_.surfacePoint(next, *nextHit);
+      const bool nextDiffuse = !scene_.description().materials[nextPoint.material].isSpecular();
+      const ElementId nextLeaf =
+          nextDiffuse ? solution_.leafAt(nextPoint.triangle, nextHit->b1, nextHit->b2, nextPoint.frontFace) : ElementId{};
+      if (chosen) {
+        // The link sample is the point `target`: if something else is hit first, the sample
+        // is a hidden point and contributes nothing (see gather_mixture.h).
+        const float expected = length(target - next.origin);
+        if (!(std::fabs(nextHit->t - expected) <= 1e-3f * expected + 1e-6f) ||
+            !mixture_.contains(chosen->source, nextLeaf))
+          break;
+      }
+      const float pdf = gatherPdf(entries, bsdf.pdf(wo, direction), nextLeaf, nextHit->t,
+                                  std::fabs(dot(nextPoint.geometricNormal, direction)));
+      if (!(pdf > 0.0f) || !std::isfinite(pdf)) break;
+      throughput *= f / pdf;
+      afterSpecular = false;
+      previousPdf = pdf;
+      previousPosition = next.origin;
+      distanceSinceDiffuse = 0;
+      ++diffuseVertices;
+      ray = next;
+      hit = nextHit;
+      known = nextPoint;
+    } else {
+      const std::optional<BsdfSample> s = bsdf.sample(wo, uChoices.y, uDirection, TransportMode::Radiance);
+      if (!s) break;
+      throughput *= s->weight;
+      radianceScale *= s->radianceScale;
+      if (diffuseVertices == 0) albedoTint *= s->weight / s->radianceScale;
+      afterSpecular = true;
+      ray = Ray{scene_.spawnRayOrigin(point, s->direction), s->direction};
+      ++out.rays;
+      hit = scene_.intersect(ray);
+    }
+
+    const float uRoulette = sampler.nextUnstratified1D();
+    if (depth + 1 >= kRouletteStartDepth) {
+      // Survival by throughput without the eta^2 factors (as the path tracer).
+      const float survival = std::min(1.0f, maxComponent(throughput) / radianceScale);
+      if (!(uRoulette < survival)) break;
+      throughput /= survival;
+    }
+    if (isBlack(throughput)) break;
+  }
+  return out;
+}
+
+}  // namespace twopass

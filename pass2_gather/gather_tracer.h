@@ -1,0 +1,67 @@
+// The per-thread worker of pass 2: one camera path per sample. Mirror and glass are traced
+// (Fresnel, as the path tracer); at every diffuse vertex direct light comes from next-event
+// estimation with MIS against the gather mixture, and the path continues along a gather
+// direction drawn from the link mixture (gather_mixture.h).
+//
+// Final mode: at the diffuse surface a gather ray hits, the path ends in that leaf's
+// first-pass reflected radiosity / pi, unless the ray is short (hit distance, counted
+// from the gathering point through any mirrors on the way, below shortRayFactor times
+// the square root of the hit leaf's area: corners and contact, where the element average is
+// least like the local value). A short ray's hit becomes a gathering point of its own
+// (NEE + gather again), so the rule applies again there; Russian roulette and maxDepth bound
+// the chain. Guided mode never reads the first pass: an unbiased path tracer.
+#pragma once
+
+#include <cstdint>
+
+#include "core/math.h"
+#include "pass2_gather/gather_mixture.h"
+#include "pass2_gather/pass2_settings.h"
+#include "scene/camera_rays.h"
+#include "scene/light_sampler.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+
+struct GatherSample {
+  Rgb radiance{0.0f};
+  // radiance = direct + indirect. Direct: emitters seen from the camera (through mirrors
+  // and glass) and light with one diffuse bounce (NEE at the first gathering point and the
+  // emission its gather ray hits). Indirect: the rest.
+  Rgb direct{0.0f};
+  Rgb indirect{0.0f};
+  Rgb firstPass{0.0f};  // pass-1 radiosity B / pi (emission included) at the first diffuse hit
+  Rgb albedo{0.0f};     // base colour of the first diffuse hit, tinted by the specular chain
+  Vec3 normal{0.0f};
+  float depth = 0;
+  bool hitSomething = false;
+  uint32_t rays = 0;
+};
+
+class GatherTracer {
+ public:
+  static constexpr int kRouletteStartDepth = 3;
+
+  // All references must outlive the tracer; it is stateless and safe to share.
+  GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
+               const PinholeCamera& camera, const Pass2Settings& settings);
+
+  // Sample `sampleIndex` of pixel (x, y); random numbers keyed by (seed, pixel, sample).
+  GatherSample trace(int x, int y, uint32_t sampleIndex) const;
+
+  // The solid-angle pdf with which a gather at a diffuse point samples `direction`, given
+  // the first hit of the ray (`hitLeaf` on the side facing the point, `distance`, |cos| at
+  // the hit; an invalid leaf for a miss or a specular surface). Exposed for tests.
+  float gatherPdf(std::span<const MixtureEntry> entries, float bsdfPdf, ElementId hitLeaf, float distance,
+                  float absCosHit) const;
+
+ private:
+  const RenderScene& scene_;
+  const LightSampler& lights_;
+  const GatherMixture& mixture_;
+  const Pass1Solution& solution_;
+  const PinholeCamera& camera_;
+  Pass2Settings settings_;
+};
+
+}  // namespace twopass

@@ -1,0 +1,47 @@
+// Options of pass 2, the per-pixel ray tracing with final gather (METHOD.md section 2).
+#pragma once
+
+#include <cstdint>
+
+namespace twopass {
+
+// What a gather ray returns at the diffuse surface it hits.
+enum class GatherMode : uint8_t {
+  // The first-pass reflected radiosity of the hit leaf / pi (emission excluded: direct
+  // light is next-event estimation's), except after short gather rays, which continue the
+  // path. Fast, slightly biased by the element averages.
+  Final,
+  // Unbiased path tracing whose diffuse vertices all sample the link mixture.
+  Guided,
+};
+
+struct Pass2Settings {
+  int width = 640, height = 480;
+  // Samples per pixel; with a time budget the maximum (0 = as many as the time allows).
+  int samplesPerPixel = 16;
+  double timeBudgetSeconds = 0;  // 0 = none
+  // Maximum number of scattering events along a camera path (as the path tracer's).
+  int maxDepth = 64;
+  uint64_t seed = 1;
+  // Share of BSDF (cosine) sampling in the gather mixture; the rest follows the links.
+  // Measured on the Cornell box with blocks (1M-particle pass 1, 48 x 48, 32 spp, mean of
+  // two seeds, relative MSE against a 4096-spp path-traced reference), guided / final:
+  //   alpha 0.1: 0.0097 / 0.0028   0.2: 0.0058 / 0.0023   0.3: 0.0054 / 0.0021
+  //   alpha 0.4: 0.0045 / 0.0018   0.5: 0.0044 / 0.0018   0.7: 0.0045 / 0.0017
+  //   alpha 1.0: 0.0054 / 0.0023
+  // Flat between 0.4 and 0.7, rising steeply below 0.3 where the directions the links
+  // under-sample (light pass 1 attributed to coarse or missing sources) get large weights.
+  // 0.5 sits in the middle of the flat part.
+  float alpha = 0.5f;
+  // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
+  // continues the path instead of reading the element average (final mode only).
+  // Measured on the same box at 128 spp (relative MSE, mean bias): factor 0: 0.00034,
+  // -0.42%; 0.5: 0.00033, -0.46%; 1: 0.00033, -0.49%; 2: 0.00034, -0.50%; 4: 0.00036,
+  // -0.49%. The differences are within the noise at this resolution (the mean bias is
+  // mostly pass 1's own, see the pass-2 report); 1 is the smallest factor that covers
+  // the contact band one element wide, at no measurable cost.
+  float shortRayFactor = 1.0f;
+  GatherMode mode = GatherMode::Final;
+};
+
+}  // namespace twopass

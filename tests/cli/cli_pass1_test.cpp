@@ -1,0 +1,60 @@
+// `twopass pass1` and the first-pass image through the command line: a saved solution is
+// reused, and a solution file that does not fit is refused with exit code 1.
+#include <gtest/gtest.h>
+
+#include "cli_runner.h"
+
+namespace twopass::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CliPass1, SavedSolutionRendersTheSameImageAsComputingIt) {
+  const auto dir = freshTestDir("pass1-roundtrip");
+  writeTinyScene(dir);
+  const CommandResult solve = runTwopass("pass1 tiny.gltf -o tiny.tp1 --particles 20000 --quiet", dir);
+  ASSERT_EQ(solve.exitCode, 0) << solve.err;
+  ASSERT_GT(fs::file_size(dir / "tiny.tp1"), 0u);
+  const CommandResult loaded =
+      runTwopass("render tiny.gltf --method firstpass --pass1 tiny.tp1 --resolution 24x24 -o loaded.exr -q", dir);
+  ASSERT_EQ(loaded.exitCode, 0) << loaded.err;
+  const CommandResult computed = runTwopass(
+      "render tiny.gltf --method firstpass --particles 20000 --resolution 24x24 --preview-every 1 -o computed.exr -q",
+      dir);
+  ASSERT_EQ(computed.exitCode, 0) << computed.err;
+  const CommandResult same = runTwopass("compare loaded.exr computed.exr --json", dir);
+  ASSERT_EQ(same.exitCode, 0) << same.err;
+  EXPECT_NE(same.out.find("\"rmse\": 0"), std::string::npos) << same.out;
+}
+
+TEST(CliPass1, CorruptOrForeignSolutionIsBadInput) {
+  const auto dir = freshTestDir("pass1-bad");
+  writeTinyScene(dir);
+  std::ofstream(dir / "garbage.tp1") << "not a solution file at all";
+  const CommandResult garbage = runTwopass("render tiny.gltf --method firstpass --pass1 garbage.tp1 -o out.exr", dir);
+  EXPECT_EQ(garbage.exitCode, 1);
+  EXPECT_NE(garbage.err.find("garbage.tp1"), std::string::npos) << garbage.err;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+
+  // A solution of the Cornell box does not fit the tiny scene.
+  const auto cornell = fs::path(TWOPASS_SOURCE_DIR) / "scenes" / "cornell-box" / "cornell-box.gltf";
+  ASSERT_EQ(runTwopass("pass1 '" + cornell.string() + "' -o cornell.tp1 --particles 20000 -q", dir).exitCode, 0);
+  const CommandResult foreign = runTwopass("render tiny.gltf --method firstpass --pass1 cornell.tp1 -o out.exr", dir);
+  EXPECT_EQ(foreign.exitCode, 1);
+  EXPECT_NE(foreign.err.find("cornell.tp1"), std::string::npos) << foreign.err;
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
+TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
+  const auto dir = freshTestDir("pass1-options");
+  writeTinyScene(dir);
+  EXPECT_EQ(runTwopass("render tiny.gltf --pass1 x.tp1 -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method firstpass --particles 10 -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method firstpass --shading blurry -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("pass1 tiny.gltf", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("pass1 tiny.gltf -o no/such/folder/x.tp1", dir).exitCode, 1);
+  EXPECT_FALSE(fs::exists(dir / "out.exr"));
+}
+
+}  // namespace
+}  // namespace twopass::test

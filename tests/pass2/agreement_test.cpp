@@ -1,0 +1,97 @@
+// Pass 2 against the reference path tracer: guided is unbiased (per-pixel z-test of the
+// means over independent seeds, plus a global mean test), final's mean bias is small.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "image/image_compare.h"
+#include "pass2_test_util.h"
+
+namespace twopass {
+namespace {
+
+using pass2test::kCornellCamera;
+
+constexpr int kWidth = 32, kHeight = 32;
+constexpr int kSeeds = 16;  // independent images per method: per-pixel variances from their spread
+
+struct Agreement {
+  double failingShare = 0;  // share of pixel channels with |z| > 3.3
+  double globalZ = 0;       // z of the difference of the image means
+  double guidedMean = 0, pathMean = 0;
+};
+
+// Welch z per pixel channel between guided and path images of `scene`, K seeds each.
+Agreement compareGuidedWithPath(const RenderScene& scene, int guidedSpp, int pathSpp) {
+  const Pass1Solution solution = pass2test::solve(scene, 300'000);
+  std::vector<RenderedImage> guided, path;
+  for (int k = 0; k < kSeeds; ++k) {
+    const Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kWidth, kHeight, guidedSpp, 100 + uint64_t(k));
+    guided.push_back(pass2test::renderPass2(scene, solution, kCornellCamera, s).image);
+    path.push_back(pass2test::renderPath(scene, kCornellCamera, kWidth, kHeight, pathSpp, 200 + uint64_t(k)).image);
+  }
+  const pass2test::PixelStatistics g = pass2test::statistics(guided), p = pass2test::statistics(path);
+  Agreement a;
+  size_t failing = 0, tested = 0;
+  for (size_t v = 0; v < g.mean.size(); ++v) {
+    const double variance = g.varianceOfMean[v] + p.varianceOfMean[v];
+    if (variance == 0) {  // both exactly constant (background): must agree exactly
+      failing += g.mean[v] != p.mean[v];
+      ++tested;
+      continue;
+    }
+    failing += std::fabs(g.mean[v] - p.mean[v]) / std::sqrt(variance) > 3.3;
+    ++tested;
+  }
+  a.failingShare = double(failing) / double(tested);
+  auto meanAndVariance = [](const std::vector<double>& x, double* mean, double* varianceOfMean) {
+    *mean = 0;
+    for (double v : x) *mean += v / double(x.size());
+    *varianceOfMean = 0;
+    for (double v : x) *varianceOfMean += (v - *mean) * (v - *mean) / double(x.size() - 1) / double(x.size());
+  };
+  double gv, pv;
+  meanAndVariance(g.imageMeans, &a.guidedMean, &gv);
+  meanAndVariance(p.imageMeans, &a.pathMean, &pv);
+  a.globalZ = (a.guidedMean - a.pathMean) / std::sqrt(gv + pv);
+  std::printf("guided vs path: %.2f%% of pixel channels beyond |z| 3.3, global z %.2f (means %.5f, %.5f)\n",
+              100.0 * a.failingShare, a.globalZ, a.guidedMean, a.pathMean);
+  return a;
+}
+
+// With 16 seeds per side the Welch statistic has about 30 degrees of freedom: a pixel of
+// an unbiased pair exceeds |z| = 3.3 with probability ~0.25%. Fireflies make the spread of
+// a few pixels' means unrepresentative, so 1% of the 3072 pixel channels may fail. The
+// global test sees a bias of the whole image: accepting link samples whose point is hidden
+// (a 2% excess on the box, 7.5% with the mirror) gives global z of about 10 and 1-2.5% of
+// pixels failing.
+TEST(Pass2Guided, AgreesWithThePathTracerPerPixelOnTheCornellBox) {
+  const RenderScene scene(pass1test::cornellBox(true));
+  const Agreement a = compareGuidedWithPath(scene, 32, 32);
+  EXPECT_LT(a.failingShare, 0.01);
+  EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
+}
+
+TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
+  const RenderScene scene(pass2test::cornellBoxWithMirrorBlock());
+  const Agreement a = compareGuidedWithPath(scene, 32, 32);
+  EXPECT_LT(a.failingShare, 0.01);
+  EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
+}
+
+// Final reads element averages: slightly biased. The reference's own noise on the mean at
+// 512 spp over 1024 pixels is ~0.1%, well inside the 2% allowed.
+TEST(Pass2Final, MeanBiasOnTheCornellBoxIsUnderTwoPercent) {
+  const RenderScene scene(pass1test::cornellBox(true));
+  const Pass1Solution solution = pass2test::solve(scene, 1'000'000);
+  const PathRenderResult reference = pass2test::renderPath(scene, kCornellCamera, 32, 32, 512, 7);
+  const Pass2RenderResult final =
+      pass2test::renderPass2(scene, solution, kCornellCamera, pass2test::pass2Settings(GatherMode::Final, 32, 32, 32));
+  const ImageComparison c = compareImages(final.image, reference.image);
+  std::printf("final against path: mean relative bias %+.4f, relative MSE %.5f\n", c.meanRelativeBias, c.relativeMse);
+  EXPECT_LT(std::fabs(c.meanRelativeBias), 0.02) << comparisonToText(c);
+}
+
+}  // namespace
+}  // namespace twopass

@@ -1,0 +1,107 @@
+// Scenes, pass-1 solutions and image statistics shared by the pass-2 tests.
+#pragma once
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../pass1/pass1_test_scenes.h"
+#include "../path_tracer/test_scenes.h"
+#include "image/rendered_image.h"
+#include "pass1_hmcr/pass1_solver.h"
+#include "pass2_gather/gather_integrator.h"
+#include "path_tracer/path_integrator.h"
+
+namespace twopass::pass2test {
+
+inline const Camera kCornellCamera = test::lookAt({0.278f, 0.273f, -0.8f}, {0, 0, 1}, {0, 1, 0}, 0.686f);
+
+inline Pass1Solution solve(const RenderScene& scene, uint64_t particles, uint64_t seed = 1) {
+  Pass1Settings settings;
+  settings.particles = particles;
+  settings.seed = seed;
+  return solvePass1(scene, settings);
+}
+
+// The Cornell box with the tall block turned into an ideal mirror (reflectance 0.9).
+inline SceneDescription cornellBoxWithMirrorBlock() {
+  SceneDescription d = pass1test::cornellBox(true);
+  Material mirror;
+  mirror.name = "mirror";
+  mirror.kind = MaterialKind::Mirror;
+  mirror.baseColor = Rgb(0.9f);
+  const uint32_t id = addMaterial(d, mirror);
+  for (const SceneObject& o : d.objects)
+    if (o.name.rfind("tall-", 0) == 0)
+      for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) d.geometry.materialIds[t] = id;
+  return d;
+}
+
+inline Pass2Settings pass2Settings(GatherMode mode, int width, int height, int spp, uint64_t seed = 1) {
+  Pass2Settings s;
+  s.mode = mode;
+  s.width = width;
+  s.height = height;
+  s.samplesPerPixel = spp;
+  s.seed = seed;
+  return s;
+}
+
+inline Pass2RenderResult renderPass2(const RenderScene& scene, const Pass1Solution& solution, const Camera& camera,
+                                     const Pass2Settings& settings, int threads = 2) {
+  tbb::task_arena arena(threads);
+  Pass2RenderResult result;
+  arena.execute([&] { result = renderFinalGather(scene, solution, camera, settings, CancelToken{}, nullptr); });
+  return result;
+}
+
+inline PathRenderResult renderPath(const RenderScene& scene, const Camera& camera, int width, int height, int spp,
+                                   uint64_t seed = 1) {
+  PathTracerSettings s;
+  s.width = width;
+  s.height = height;
+  s.samplesPerPixel = spp;
+  s.seed = seed;
+  return renderPathTraced(scene, camera, s, CancelToken{}, nullptr);
+}
+
+// Mean of R, G, B over all pixels of a layer.
+inline double layerMean(const RenderedImage& image, const std::string& layer = "") {
+  const ImageLayer* l = image.findLayer(layer);
+  const size_t channels = l->channels.size();
+  double sum = 0;
+  for (size_t i = 0; i < l->pixels.size(); ++i)
+    if (i % channels < 3) sum += l->pixels[i];
+  return sum / (double(image.width) * double(image.height) * 3.0);
+}
+
+// Per pixel and channel: mean and variance of the mean over independent images.
+struct PixelStatistics {
+  std::vector<double> mean, varianceOfMean;
+  std::vector<double> imageMeans;  // the mean of each image, for a global test
+};
+
+inline PixelStatistics statistics(const std::vector<RenderedImage>& images) {
+  PixelStatistics s;
+  const size_t k = images.size();
+  const size_t values = size_t(images[0].width) * size_t(images[0].height) * 3;
+  s.mean.assign(values, 0.0);
+  s.varianceOfMean.assign(values, 0.0);
+  for (const RenderedImage& image : images) {
+    const std::vector<float>& p = image.findLayer("")->pixels;
+    for (size_t v = 0; v < values; ++v) s.mean[v] += p[(v / 3) * 4 + v % 3] / double(k);
+    s.imageMeans.push_back(layerMean(image));
+  }
+  for (const RenderedImage& image : images) {
+    const std::vector<float>& p = image.findLayer("")->pixels;
+    for (size_t v = 0; v < values; ++v) {
+      const double d = p[(v / 3) * 4 + v % 3] - s.mean[v];
+      s.varianceOfMean[v] += d * d / double(k - 1) / double(k);
+    }
+  }
+  return s;
+}
+
+}  // namespace twopass::pass2test
