@@ -9,6 +9,7 @@
 
 #include "pass1_hmcr/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
+#include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
 #include "scene/gltf/gltf_loader.h"
 #include "scene/render_scene.h"
@@ -109,7 +110,7 @@ TEST_P(SceneLibrary, LoadsWithExpectedLightsAndRendersFinitePixels) {
   }
 }
 
-TEST_P(SceneLibrary, PassOneSolvesAndTheFirstPassImageIsFiniteAndLit) {
+TEST_P(SceneLibrary, TwoPassMethodsRenderFiniteLitImages) {
   const SceneExpectation& expected = GetParam();
   if (!expected.openPass1Problem.empty()) GTEST_SKIP() << "open pass-1 problem: " << expected.openPass1Problem;
   const RenderScene scene(loadGltfScene(kScenesDir / expected.file));
@@ -122,14 +123,24 @@ TEST_P(SceneLibrary, PassOneSolvesAndTheFirstPassImageIsFiniteAndLit) {
     imageSettings.width = 24;
     imageSettings.height = 16;
     imageSettings.samplesPerPixel = 1;
-    const RenderedImage image = renderFirstPassImage(scene, solution, camera, imageSettings);
-    size_t nonFinite = 0;
-    const double sum = sumRgb(*image.findLayer(""), nonFinite);
-    EXPECT_EQ(nonFinite, 0u) << expected.file << " camera " << camera.name;
-    if (expected.camerasExpectedBlack.count(camera.name)) {
-      EXPECT_EQ(sum, 0.0) << expected.file << " camera " << camera.name << ": light leaked into pass 1's solution";
-    } else {
-      EXPECT_GT(sum, 0.0) << expected.file << " camera " << camera.name << " is black in the first pass";
+    const RenderedImage firstPass = renderFirstPassImage(scene, solution, camera, imageSettings);
+    Pass2Settings gatherSettings;
+    gatherSettings.width = 24;
+    gatherSettings.height = 16;
+    gatherSettings.samplesPerPixel = 4;
+    gatherSettings.maxDepth = 8;
+    const Pass2RenderResult final = renderFinalGather(scene, solution, camera, gatherSettings, CancelToken{}, nullptr);
+    for (const auto& [method, image] : {std::pair<std::string, const RenderedImage*>{"firstpass", &firstPass},
+                                        {"final", &final.image}}) {
+      size_t nonFinite = 0;
+      const double sum = sumRgb(*image->findLayer(""), nonFinite);
+      const std::string where = expected.file + " camera " + camera.name + " method " + method;
+      EXPECT_EQ(nonFinite, 0u) << where;
+      if (expected.camerasExpectedBlack.count(camera.name)) {
+        EXPECT_EQ(sum, 0.0) << where << ": light leaked into the dark room";
+      } else if (method == "firstpass" || !expected.camerasLitOnlyViaSpecular.count(camera.name)) {
+        EXPECT_GT(sum, 0.0) << where << " renders black";
+      }
     }
   }
 }
