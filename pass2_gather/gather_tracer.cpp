@@ -15,22 +15,6 @@ GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights,
 
 namespace {
 
-// A shadow ray from an (already offset) origin to a light sample; a point on an emitting
-// triangle is moved off that triangle the same way. (The path tracer has the same private
-// helper in path_tracer.cpp.)
-Ray shadowRay(const RenderScene& scene, const LightSampler& lights, Vec3 origin, const DirectLightSample& light) {
-  if (light.distance == kInfinity) return Ray{origin, light.direction, kInfinity};
-  Vec3 target = light.position;
-  if (!light.isDelta) {
-    SurfacePoint onLight;
-    onLight.position = light.position;
-    onLight.triangle = lights.lights()[light.light].index;
-    onLight.geometricNormal = scene.triangleNormal(onLight.triangle);
-    target = scene.spawnRayOrigin(onLight, -light.direction);
-  }
-  return Ray{origin, target - origin, 1.0f};
-}
-
 // Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
 void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
   const TriangleGeometry& g = scene.description().geometry;
@@ -132,7 +116,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           const Rgb f = bsdf.evaluate(wo, light.direction);
           if (!isBlack(f)) {
             ++out.rays;
-            if (!scene_.occluded(shadowRay(scene_, lights_, origin, light))) {
+            if (!scene_.occluded(shadowRayTowards(scene_, lights_, origin, light))) {
               float weight = 1.0f;
               if (!light.isDelta) {
                 const uint32_t triangle = lights_.lights()[light.light].index;

@@ -2,9 +2,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_scheduler_observer.h>
-#include <xmmintrin.h>
-#include <pmmintrin.h>
 
 #include <atomic>
 #include <chrono>
@@ -13,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/flush_to_zero.h"
 #include "path_tracer/path_tracer.h"
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
@@ -22,32 +20,6 @@ namespace twopass {
 namespace {
 
 constexpr int kTileSize = 16;
-
-void enableFlushToZero() {
-  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-// Denormals cost ~100x per operation on x86; every render thread flushes them. The same
-// mode on every thread also keeps results independent of which thread ran a tile.
-class FlushToZeroObserver : public tbb::task_scheduler_observer {
- public:
-  FlushToZeroObserver() { observe(true); }
-  ~FlushToZeroObserver() override { observe(false); }
-  void on_scheduler_entry(bool) override { enableFlushToZero(); }
-};
-
-// Restores the calling thread's floating-point control word when the render returns.
-class ScopedFlushToZero {
- public:
-  ScopedFlushToZero() : saved_(_mm_getcsr()) { enableFlushToZero(); }
-  ~ScopedFlushToZero() { _mm_setcsr(saved_); }
-  ScopedFlushToZero(const ScopedFlushToZero&) = delete;
-  ScopedFlushToZero& operator=(const ScopedFlushToZero&) = delete;
-
- private:
-  unsigned saved_;
-};
 
 struct Tile {
   int x0, y0, x1, y1;

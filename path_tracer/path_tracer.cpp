@@ -10,24 +10,6 @@ PathTracer::PathTracer(const RenderScene& scene, const LightSampler& lights, con
                        const PathTracerSettings& settings)
     : scene_(scene), lights_(lights), camera_(camera), settings_(settings) {}
 
-namespace {
-
-// A shadow ray from an (already offset) origin to a light sample; a point on an emitting
-// triangle is moved off that triangle the same way (punctual lights have no surface).
-Ray shadowRay(const RenderScene& scene, const LightSampler& lights, Vec3 origin, const DirectLightSample& light) {
-  if (light.distance == kInfinity) return Ray{origin, light.direction, kInfinity};
-  Vec3 target = light.position;
-  if (!light.isDelta) {
-    SurfacePoint onLight;
-    onLight.position = light.position;
-    onLight.triangle = lights.lights()[light.light].index;
-    onLight.geometricNormal = scene.triangleNormal(onLight.triangle);
-    target = scene.spawnRayOrigin(onLight, -light.direction);
-  }
-  return Ray{origin, target - origin, 1.0f};
-}
-
-}  // namespace
 
 PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
@@ -93,7 +75,7 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
         const Rgb f = bsdf.evaluate(wo, light.direction);
         if (!isBlack(f)) {
           ++out.rays;
-          if (!scene_.occluded(shadowRay(scene_, lights_, origin, light))) {
+          if (!scene_.occluded(shadowRayTowards(scene_, lights_, origin, light))) {
             const float weight = light.isDelta ? 1.0f : powerHeuristic(light.pdf, bsdf.pdf(wo, light.direction));
             out.radiance += throughput * f * light.radiance * (weight / light.pdf);
           }

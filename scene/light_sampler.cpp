@@ -274,4 +274,17 @@ EmissionSample LightSampler::sampleEmissionFrom(uint32_t light, Vec2 uPosition, 
   return s;
 }
 
+Ray shadowRayTowards(const RenderScene& scene, const LightSampler& lights, Vec3 origin, const DirectLightSample& light) {
+  if (light.distance == kInfinity) return Ray{origin, light.direction, kInfinity};
+  Vec3 target = light.position;
+  if (!light.isDelta) {
+    SurfacePoint onLight;
+    onLight.position = light.position;
+    onLight.triangle = lights.lights()[light.light].index;
+    onLight.geometricNormal = scene.triangleNormal(onLight.triangle);
+    target = scene.spawnRayOrigin(onLight, -light.direction);
+  }
+  return Ray{origin, target - origin, 1.0f};
+}
+
 }  // namespace twopass

@@ -109,4 +109,9 @@ class LightSampler {
   float sceneRadius_ = 0;  // bounding sphere of the scene, for directional lights
 };
 
+// A shadow ray from an (already offset) origin to a light sample, with tMax = 1 at the
+// light; a point on an emitting triangle is moved off that triangle the same way (punctual
+// lights have no surface).
+Ray shadowRayTowards(const RenderScene& scene, const LightSampler& lights, Vec3 origin, const DirectLightSample& light);
+
 }  // namespace twopass
