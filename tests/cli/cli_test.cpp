@@ -47,6 +47,8 @@ struct BadOptionCase {
   std::string expectedInMessage;
 };
 
+void PrintTo(const BadOptionCase& c, std::ostream* os) { *os << c.arguments; }
+
 class CliBadOption : public testing::TestWithParam<BadOptionCase> {};
 
 TEST_P(CliBadOption, FailsWithExitOneNamingTheOptionAndWritesNothing) {

@@ -31,6 +31,9 @@ struct SceneExpectation {
   std::string openPass1Problem;  // a known, open failure of pass 1 on this scene (the test is skipped)
 };
 
+// Names the scene in test listings instead of dumping its bytes.
+void PrintTo(const SceneExpectation& expectation, std::ostream* os) { *os << expectation.file; }
+
 std::vector<SceneExpectation> loadManifest() {
   std::ifstream in(kScenesDir / "manifest.json");
   const nlohmann::json manifest = nlohmann::json::parse(in);
