@@ -4,6 +4,8 @@
 // hanging corner (inside a coarser leaf's edge, in the same patch or across a patch edge)
 // takes that edge's interpolation. The interpolated value is then continuous across leaf
 // and patch edges alike, except where the mesh itself has T-junctions.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -21,7 +23,7 @@ namespace {
 constexpr float kSmoothCosine = 0.9986f;  // 3 degrees
 
 // Welds points closer than `tolerance` (per axis) that carry the same surface key, in the
-// order they are inserted (so the result does not depend on threads: it runs serially).
+// order they are inserted (one welder per surface, filled serially).
 class PointWelder {
  public:
   explicit PointWelder(float tolerance) : tolerance_(tolerance), cell_(4 * tolerance) {}
@@ -133,62 +135,77 @@ CornerValues Pass1Solution::computeCornerValues() const {
   const std::vector<uint32_t> surfaceOfPatch = smoothSurfaces(hierarchy, tolerance);
   auto surfaceOf = [&](uint32_t e) { return surfaceOfPatch[elements[e].patch] * 2 + elements[e].backSide; };
 
-  PointWelder welder(tolerance);
-  std::vector<uint32_t> cornerVertex(size_t(next), kNoIndex);
-  for (uint32_t e : leaves) {
-    Vec3 corners[4];
-    const int count = hierarchy.elementCorners(e, corners);
-    for (int k = 0; k < count; ++k) cornerVertex[out.offset[e] + uint32_t(k)] = welder.insert(corners[k], surfaceOf(e));
-  }
-  // Area-weighted average of the leaves touching each vertex.
+  // Surfaces are independent (nothing welds across them): each is processed on its own, in
+  // parallel, its leaves coarse first, so the result does not depend on the thread count.
+  std::stable_sort(leaves.begin(), leaves.end(), [&](uint32_t a, uint32_t b) { return surfaceOf(a) < surfaceOf(b); });
+  std::vector<size_t> surfaceStarts;
+  for (size_t i = 0; i < leaves.size(); ++i)
+    if (i == 0 || surfaceOf(leaves[i]) != surfaceOf(leaves[i - 1])) surfaceStarts.push_back(i);
+  surfaceStarts.push_back(leaves.size());
   struct Vertex {
     Rgb b{0.0f}, h{0.0f};
     double weight = 0;
   };
-  std::vector<Vertex> vertices(welder.size());
-  for (uint32_t e : leaves) {
-    const Rgb b = reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * elements[e].area;
-    const Rgb h = irradiance[e] * elements[e].area;
-    const int count = patches[elements[e].patch].isQuad ? 4 : 3;
-    for (int k = 0; k < count; ++k) {
-      Vertex& v = vertices[cornerVertex[out.offset[e] + uint32_t(k)]];
-      v.b += b;
-      v.h += h;
-      v.weight += elements[e].area;
+  auto processSurface = [&](size_t begin, size_t end) {
+    const uint32_t surface = surfaceOf(leaves[begin]);
+    PointWelder welder(tolerance);
+    std::vector<uint32_t> cornerVertex(4 * (end - begin), kNoIndex);
+    for (size_t i = begin; i < end; ++i) {
+      Vec3 corners[4];
+      const int count = hierarchy.elementCorners(leaves[i], corners);
+      for (int k = 0; k < count; ++k) cornerVertex[4 * (i - begin) + size_t(k)] = welder.insert(corners[k], surface);
     }
-  }
-  for (Vertex& v : vertices)
-    if (v.weight > 0) {
-      v.b /= float(v.weight);
-      v.h /= float(v.weight);
+    // Area-weighted average of the leaves touching each vertex.
+    std::vector<Vertex> vertices(welder.size());
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t e = leaves[i];
+      const Rgb b = reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * elements[e].area;
+      const Rgb h = irradiance[e] * elements[e].area;
+      const int count = patches[elements[e].patch].isQuad ? 4 : 3;
+      for (int k = 0; k < count; ++k) {
+        Vertex& v = vertices[cornerVertex[4 * (i - begin) + size_t(k)]];
+        v.b += b;
+        v.h += h;
+        v.weight += elements[e].area;
+      }
     }
-  // Hanging vertices take the interpolation along the coarser leaf's edge, recursively over
-  // the halvings of that edge (subdivision halves edges, so they sit at its dyadic points).
-  auto fixEdge = [&](auto&& self, Vec3 a, Vec3 b, uint32_t va, uint32_t vb, uint32_t surface, int depth) -> void {
-    if (depth > 24) return;
-    const Vec3 m = (a + b) * 0.5f;
-    const uint32_t vm = welder.find(m, surface);
-    if (vm == kNoIndex) return;
-    vertices[vm].b = (vertices[va].b + vertices[vb].b) * 0.5f;
-    vertices[vm].h = (vertices[va].h + vertices[vb].h) * 0.5f;
-    self(self, a, m, va, vm, surface, depth + 1);
-    self(self, m, b, vm, vb, surface, depth + 1);
+    for (Vertex& v : vertices)
+      if (v.weight > 0) {
+        v.b /= float(v.weight);
+        v.h /= float(v.weight);
+      }
+    // Hanging vertices take the interpolation along the coarser leaf's edge, recursively over
+    // the halvings of that edge (subdivision halves edges, so they sit at its dyadic points).
+    auto fixEdge = [&](auto&& self, Vec3 a, Vec3 b, uint32_t va, uint32_t vb, int depth) -> void {
+      if (depth > 24) return;
+      const Vec3 m = (a + b) * 0.5f;
+      const uint32_t vm = welder.find(m, surface);
+      // An edge shorter than the weld tolerance finds its own endpoint: nothing hangs there.
+      if (vm == kNoIndex || vm == va || vm == vb) return;
+      vertices[vm].b = (vertices[va].b + vertices[vb].b) * 0.5f;
+      vertices[vm].h = (vertices[va].h + vertices[vb].h) * 0.5f;
+      self(self, a, m, va, vm, depth + 1);
+      self(self, m, b, vm, vb, depth + 1);
+    };
+    for (size_t i = begin; i < end; ++i) {
+      Vec3 corners[4];
+      const int count = hierarchy.elementCorners(leaves[i], corners);
+      const uint32_t* ids = &cornerVertex[4 * (i - begin)];
+      for (int k = 0; k < count; ++k) fixEdge(fixEdge, corners[k], corners[(k + 1) % count], ids[k], ids[(k + 1) % count], 0);
+    }
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t e = leaves[i];
+      const int count = patches[elements[e].patch].isQuad ? 4 : 3;
+      for (int k = 0; k < count; ++k) {
+        const Vertex& v = vertices[cornerVertex[4 * (i - begin) + size_t(k)]];
+        out.radiosity[out.offset[e] + uint32_t(k)] = v.b;
+        out.irradiance[out.offset[e] + uint32_t(k)] = v.h;
+      }
+    }
   };
-  for (uint32_t e : leaves) {
-    Vec3 corners[4];
-    const int count = hierarchy.elementCorners(e, corners);
-    const uint32_t* ids = &cornerVertex[out.offset[e]];
-    for (int k = 0; k < count; ++k)
-      fixEdge(fixEdge, corners[k], corners[(k + 1) % count], ids[k], ids[(k + 1) % count], surfaceOf(e), 0);
-  }
-  for (uint32_t e : leaves) {
-    const int count = patches[elements[e].patch].isQuad ? 4 : 3;
-    for (int k = 0; k < count; ++k) {
-      const Vertex& v = vertices[cornerVertex[out.offset[e] + uint32_t(k)]];
-      out.radiosity[out.offset[e] + uint32_t(k)] = v.b;
-      out.irradiance[out.offset[e] + uint32_t(k)] = v.h;
-    }
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, surfaceStarts.size() - 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t s = r.begin(); s < r.end(); ++s) processSurface(surfaceStarts[s], surfaceStarts[s + 1]);
+  });
   return out;
 }
 

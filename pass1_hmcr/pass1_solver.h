@@ -18,7 +18,8 @@ class RenderScene;
 // each iteration's push-pull (and refinement), with `iteration` counting from 1, when the
 // solution is consistent (interior elements hold their children's averages, statistics and
 // cluster sampling tables are current). The solution is only valid during the call; copy it
-// to keep it. Corner values are not built: renderFirstPassImage builds its own table.
+// to keep it. Corner values are not built: renderFirstPassImage builds its own table. Time
+// spent in the callback counts towards Pass1Settings::timeBudgetSeconds.
 using Pass1IterationCallback = std::function<void(const Pass1Solution& solution, uint32_t iteration)>;
 
 // Runs pass 1 on the scene. Deterministic: the same scene and settings give a bit-identical
