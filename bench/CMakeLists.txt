@@ -5,3 +5,8 @@ foreach(source ${bench_sources})
   target_link_libraries(${name} PRIVATE twopass_gltf twopass_path_tracer twopass_pass1 benchmark::benchmark TBB::tbb)
   target_compile_definitions(${name} PRIVATE TWOPASS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The speed-against-accuracy chart renders with every method (pass 2 too) and draws with
+# OpenImageIO; it has its own plain main() (benchmark::benchmark brings no main of its own).
+if(TARGET speed_accuracy)
+  target_link_libraries(speed_accuracy PRIVATE twopass_pass2 twopass_image OpenImageIO::OpenImageIO)
+endif()

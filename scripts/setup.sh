@@ -11,7 +11,9 @@ packages=(
   libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  fonts-dejavu-core
 )
+# fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
 # node and npm run the Khronos glTF validator over scenes/; a machine that already has
 # them (any recent version) keeps its own.
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
