@@ -1,9 +1,6 @@
 #include "pass2_gather/gather_integrator.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -11,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/flush_to_zero.h"
+#include "core/progressive_tiles.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/gather_tracer.h"
 #include "scene/camera_rays.h"
@@ -19,12 +17,6 @@
 namespace twopass {
 
 namespace {
-
-constexpr int kTileSize = 16;
-
-struct Tile {
-  int x0, y0, x1, y1;
-};
 
 // Per-pixel sums in double, added in sample order: a pixel's value does not depend on how
 // samples were split into passes or tiles.
@@ -55,7 +47,7 @@ void validate(const Pass2Settings& s) {
     throw InputError("pass 2: the short-ray factor must be a non-negative number");
 }
 
-void renderTile(const GatherTracer& tracer, const Tile& tile, int width, uint32_t firstSample, uint32_t endSample,
+void renderTile(const GatherTracer& tracer, const PixelTile& tile, int width, uint32_t firstSample, uint32_t endSample,
                 Accumulator& acc, uint64_t& rays, uint64_t& nonFinite) {
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x) {
@@ -125,7 +117,13 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solutio
     ScopedFlushToZero flush;
     return GatherMixture(solution);
   }();
-  Pass2RenderResult result = renderFinalGather(scene, mixture, camera, settings, cancel, progress);
+  // Building the tables counts against the time budget: the render gets what is left.
+  Pass2Settings remaining = settings;
+  if (settings.timeBudgetSeconds > 0) {
+    const double built = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    remaining.timeBudgetSeconds = std::max(1e-3, settings.timeBudgetSeconds - built);
+  }
+  Pass2RenderResult result = renderFinalGather(scene, mixture, camera, remaining, cancel, progress);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (auto& [key, value] : result.image.metadata)
     if (key == "renderSeconds") value = std::to_string(result.seconds);
@@ -140,73 +138,31 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const char* method = settings.mode == GatherMode::Final ? "final" : "guided";
 
-  ScopedFlushToZero callerFlush;
-  FlushToZeroObserver workerFlush;
+  ScopedFlushToZero callerFlush;  // the set-up below; renderProgressively covers the workers
   const PinholeCamera pinhole(camera, settings.width, settings.height);
   const LightSampler lights(scene);
   const GatherTracer tracer(scene, lights, mixture, pinhole, settings);
 
-  std::vector<Tile> tiles;
-  for (int y = 0; y < settings.height; y += kTileSize)
-    for (int x = 0; x < settings.width; x += kTileSize)
-      tiles.push_back({x, y, std::min(x + kTileSize, settings.width), std::min(y + kTileSize, settings.height)});
-
   Accumulator acc(size_t(settings.width) * size_t(settings.height));
-  const double setupSeconds = elapsed();  // not part of the per-sample cost
-  const bool timed = settings.timeBudgetSeconds > 0;
-  const uint32_t maxSamples = settings.samplesPerPixel > 0 ? uint32_t(settings.samplesPerPixel) : UINT32_MAX;
-  std::atomic<uint64_t> rays{0};
-  std::atomic<uint64_t> nonFiniteSamples{0};
-  std::atomic<bool> interrupted{false};
-  uint32_t completed = 0;
-  // Timed renders start with one sample per pixel and grow passes geometrically, each only
-  // if it is predicted to fit; untimed renders do everything in one pass.
-  uint32_t passSamples = timed ? 1u : maxSamples;
-
-  while (completed < maxSamples && passSamples > 0) {
-    const uint32_t first = completed, end = completed + passSamples;
-    std::atomic<size_t> tilesDone{0};
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-      enableFlushToZero();  // also covers threads that joined before the observer existed
-      for (size_t t = range.begin(); t != range.end(); ++t) {
-        if (cancel.cancelled()) {
-          interrupted.store(true, std::memory_order_relaxed);
-          return;
-        }
-        uint64_t tileRays = 0, tileNonFinite = 0;
-        renderTile(tracer, tiles[t], settings.width, first, end, acc, tileRays, tileNonFinite);
-        rays.fetch_add(tileRays, std::memory_order_relaxed);
-        nonFiniteSamples.fetch_add(tileNonFinite, std::memory_order_relaxed);
-        const size_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
-        if (progress) {
-          const double passFraction = double(done) / double(tiles.size());
-          double fraction = settings.samplesPerPixel > 0
-                                ? (double(first) + passFraction * double(passSamples)) / double(maxSamples)
-                                : 0.0;
-          if (timed) fraction = std::max(fraction, elapsed() / settings.timeBudgetSeconds);
-          progress({"pass2", std::min(1.0, fraction),
-                    std::string(method) + ", spp " + std::to_string(first) + "+" + std::to_string(passSamples) +
-                        ", tile " + std::to_string(done) + "/" + std::to_string(tiles.size())});
-        }
-      }
-    });
-    if (interrupted.load()) break;
-    completed = end;
-    if (!timed) break;
-    const double used = elapsed();
-    const double perSample = (used - setupSeconds) / double(completed);
-    const double left = settings.timeBudgetSeconds - used;
-    const double fits = perSample > 0 ? std::floor(left / perSample) : double(completed);
-    passSamples = uint32_t(std::clamp(fits, 0.0, double(std::min(completed, maxSamples - completed))));
-  }
+  ProgressiveBudget budget;
+  budget.width = settings.width;
+  budget.height = settings.height;
+  budget.samplesPerPixel = settings.samplesPerPixel;
+  budget.timeBudgetSeconds = settings.timeBudgetSeconds;
+  budget.secondsAlreadyUsed = elapsed();
+  const ProgressiveOutcome outcome = renderProgressively(
+      budget, cancel, progress, "pass2", std::string(method) + ", ",
+      [&](const PixelTile& tile, uint32_t first, uint32_t end, uint64_t& rays, uint64_t& nonFinite) {
+        renderTile(tracer, tile, settings.width, first, end, acc, rays, nonFinite);
+      });
 
   Pass2RenderResult result;
   result.image = resolve(acc, settings);
-  result.samplesPerPixel = int(completed);
+  result.samplesPerPixel = int(outcome.samplesPerPixel);
   result.seconds = elapsed();
-  result.interrupted = interrupted.load();
-  result.raysTraced = rays.load();
-  result.nonFiniteSamples = nonFiniteSamples.load();
+  result.interrupted = outcome.interrupted;
+  result.raysTraced = outcome.rays;
+  result.nonFiniteSamples = outcome.nonFiniteSamples;
   result.image.metadata = {{"method", method},
                            {"spp", std::to_string(result.samplesPerPixel)},
                            {"seed", std::to_string(settings.seed)},

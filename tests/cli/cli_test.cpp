@@ -129,29 +129,50 @@ TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
   EXPECT_EQ(different.out.find("rmse 0\n"), std::string::npos) << different.out;
 }
 
-TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
-  const auto dir = freshTestDir("interrupt");
+// Starts `twopass render` on the tiny scene with an unreachable sample count, interrupts it
+// after `delay`, and returns its exit status (-1 if it did not end within a minute of the
+// interrupt: cancellation must be noticed within one tile of one pass).
+int interruptRender(const fs::path& dir, const std::string& method, std::chrono::milliseconds delay) {
   const auto scene = writeTinyScene(dir);
   const std::string exe = twopassExecutable().string();
   const std::string output = (dir / "partial.exr").string();
-  std::vector<std::string> args = {exe, "render", scene.string(), "--method", "path", "--spp", "1000000", "--resolution", "64x64",
-                                   "-o", output, "--quiet"};
+  std::vector<std::string> args = {exe,     "render",       scene.string(), "--method", method, "--spp",
+                                   "1000000", "--resolution", "64x64",        "-o",       output, "--quiet"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  std::this_thread::sleep_for(delay);
   kill(pid, SIGINT);
   int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 3);
-  ASSERT_TRUE(fs::exists(output));
-  EXPECT_GT(fs::file_size(output), 0u);
+  for (int waited = 0; waited < 600; ++waited) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+void expectOnlyThePartialImageLeft(const fs::path& dir) {
+  ASSERT_TRUE(fs::exists(dir / "partial.exr"));
+  EXPECT_GT(fs::file_size(dir / "partial.exr"), 0u);
   for (const auto& entry : fs::directory_iterator(dir))
     EXPECT_TRUE(entry.path().filename() == "partial.exr" || entry.path().extension() == ".gltf")
         << "left behind: " << entry.path();
+}
+
+TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
+  const auto dir = freshTestDir("interrupt");
+  EXPECT_EQ(interruptRender(dir, "path", std::chrono::milliseconds(1500)), 3);
+  expectOnlyThePartialImageLeft(dir);
+}
+
+TEST(Cli, InterruptDuringTheFinalGatherWritesThePartialImageAndExitsThree) {
+  const auto dir = freshTestDir("interrupt-final");
+  EXPECT_EQ(interruptRender(dir, "final", std::chrono::milliseconds(4000)), 3);
+  expectOnlyThePartialImageLeft(dir);
 }
 
 }  // namespace
