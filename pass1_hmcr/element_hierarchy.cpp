@@ -1,10 +1,13 @@
 #include "pass1_hmcr/element_hierarchy.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cstring>
 #include <numeric>
 
+#include "pass1_hmcr/occluder_split.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
@@ -67,7 +70,25 @@ void ElementHierarchy::build(const RenderScene& scene, bool useClusters) {
   clusters_.clear();
   clusterPatchOrder_.clear();
   patchCluster_.clear();
+  clusterReceives_.clear();
   if (useClusters) buildClusters();
+  computeLeakGuards(scene);
+}
+
+void ElementHierarchy::computeLeakGuards(const RenderScene& scene) {
+  // Front roots of diffuse patches, in parallel (each a pure function of the geometry).
+  std::vector<uint8_t> crossed(patches_.size(), 0);
+  std::vector<uint64_t> rays(patches_.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patches_.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t p = range.begin(); p < range.end(); ++p) {
+      if (!patches_[p].diffuse) continue;
+      crossed[p] = elementCrossedByGeometry(scene, *this, uint32_t(p), &rays[p]) ? 1 : 0;
+      elements_[p].occluderState = crossed[p] ? kOccluderCrossed : kOccluderClear;
+    }
+  });
+  leakGuardRays_ = 0;
+  for (uint64_t r : rays) leakGuardRays_ += r;
+  if (!clusters_.empty()) clusterReceives_ = computeClusterReceivers(scene, *this, crossed, &leakGuardRays_);
 }
 
 void ElementHierarchy::buildPatches(const RenderScene& scene) {

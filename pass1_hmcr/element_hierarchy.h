@@ -57,6 +57,11 @@ struct SurfaceElement {
   // 1: split because its children's irradiance differs (a shadow boundary): deposits that
   // reach this element continue into the child holding the hit.
   uint8_t gradientSplit = 0;
+  // Whether geometry crosses or stands on the element (occluder_split.h): kOccluderUntested
+  // until a deposit first reaches it, then kOccluderClear or kOccluderCrossed. Crossed
+  // elements pass their deposits on to the child holding the hit. Not saved in solution files
+  // (only the solve needs it).
+  uint8_t occluderState = 0;
   bool isLeaf() const { return firstChild == kNoIndex; }
 };
 
@@ -73,7 +78,9 @@ class ElementHierarchy {
  public:
   ElementHierarchy() = default;
   // Builds patches (merging parallelogram pairs), their front root elements (element i is
-  // the front root of patch i), back roots of double-sided emitters and the clusters.
+  // the front root of patch i), back roots of double-sided emitters and the clusters, and
+  // the light-leak guards: the occluder state of every front root and which clusters may
+  // receive (occluder_split.h).
   void build(const RenderScene& scene, bool useClusters);
 
   const std::vector<Patch>& patches() const { return patches_; }
@@ -82,6 +89,12 @@ class ElementHierarchy {
   uint32_t patchOfTriangle(uint32_t triangle) const { return triangleToPatch_[triangle]; }
   uint32_t clusterOfPatch(uint32_t patch) const { return patchCluster_.empty() ? kNoIndex : patchCluster_[patch]; }
   const std::vector<uint32_t>& clusterPatchOrder() const { return clusterPatchOrder_; }
+  // False for a cluster whose member patches do not all see each other or that geometry
+  // crosses (its irradiance would leak to members it cannot reach): deposits go further down.
+  // True for every cluster of a hierarchy loaded from a file (never solved further).
+  bool clusterMayReceive(uint32_t cluster) const { return clusterReceives_.empty() || clusterReceives_[cluster]; }
+  // Rays traced by build() for the light-leak guards.
+  uint64_t leakGuardRays() const { return leakGuardRays_; }
   float totalDiffuseArea() const { return totalDiffuseArea_; }
 
   // Root element of a patch side, kNoIndex when that side was never needed.
@@ -127,6 +140,7 @@ class ElementHierarchy {
  private:
   void buildPatches(const RenderScene& scene);
   void buildClusters();
+  void computeLeakGuards(const RenderScene& scene);
 
   // Affine map from a triangle's barycentrics (b1, b2) to its patch parameters.
   struct TriangleUvMap {
@@ -139,6 +153,8 @@ class ElementHierarchy {
   std::vector<Cluster> clusters_;
   std::vector<uint32_t> clusterPatchOrder_;
   std::vector<uint32_t> patchCluster_;  // leaf cluster of each diffuse patch
+  std::vector<uint8_t> clusterReceives_;
+  uint64_t leakGuardRays_ = 0;
   std::vector<uint32_t> triangleToPatch_;
   std::vector<TriangleUvMap> triangleUvMaps_;
   float totalDiffuseArea_ = 0;

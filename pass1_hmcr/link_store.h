@@ -13,7 +13,9 @@
 namespace twopass {
 
 enum LinkFlags : uint8_t {
-  kLinkSpecular = 1,  // the particle went through mirror or glass on the way
+  // The particle went through mirror or glass on the way; the link's source is then the
+  // root element of the last mirror / glass patch it left (the apparent source).
+  kLinkSpecular = 1,
   kLinkMedium = 2,    // reserved: the particle crossed a participating medium
 };
 

@@ -6,6 +6,7 @@
 #include "core/rng.h"
 #include "materials/bsdf.h"
 #include "materials/sampling.h"
+#include "pass1_hmcr/occluder_split.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -110,12 +111,34 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   } else {
     const uint32_t leaf = source.id.index();
     const SurfaceElement& element = h.elements()[leaf];
-    Vec2 st = rng.next2D();
-    if (!h.patches()[element.patch].isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
+    const Patch& sourcePatch = h.patches()[element.patch];
+    auto samplePoint = [&] {
+      Vec2 st = rng.next2D();
+      if (!sourcePatch.isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
+      return h.elementPoint(leaf, st);
+    };
+    Vec3 start = samplePoint();
+    // A leaf that geometry crosses (a minimum-area element at the foot of a wall) was lit on
+    // one side only: start where its first deposit landed can be seen, uniform over that part
+    // (rejection), so no particle leaves from under the wall into the room behind it.
+    const Vec2 anchor = ctx.occluderAnchors ? (*ctx.occluderAnchors)[leaf] : Vec2{NAN, NAN};
+    if (element.occluderState == kOccluderCrossed && !std::isnan(anchor.x)) {
+      const Vec3 anchorPoint = sourcePatch.origin + sourcePatch.edge1 * anchor.x + sourcePatch.edge2 * anchor.y;
+      constexpr int kTries = 8;
+      for (int attempt = 0;; ++attempt) {
+        ++record.rays;
+        if (!liftedSegmentBlocked(scene, h, leaf, start, anchorPoint)) break;
+        if (attempt + 1 == kTries) {
+          start = anchorPoint;
+          break;
+        }
+        start = samplePoint();
+      }
+    }
     const Vec3 sourceNormal = h.elementNormal(leaf);
     const Vec3 local = sampleCosineHemisphere(rng.next2D());
     ray.direction = normalize(Frame(sourceNormal).toWorld(local));
-    ray.origin = offsetRayOrigin(h.elementPoint(leaf, st), sourceNormal, ray.direction);
+    ray.origin = offsetRayOrigin(start, sourceNormal, ray.direction);
     power = source.radiosity * (particleShare / std::max(sumComponents(source.radiosity), 1e-30f));
     model.kind = SourceModel::Area;
     model.area = element.area;
@@ -125,6 +148,8 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   const float initialLuminance = std::max(luminance(power), 1e-30f);
 
   float pathLength = 0;
+  // The mirror or glass patch the particle left last: what the receiver sees the light come from.
+  uint32_t lastSpecularPatch = kNoIndex;
   for (int depth = 0;; ++depth) {
     const std::optional<Hit> hit = scene.intersect(ray);
     ++record.rays;
@@ -155,6 +180,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
       record.absorbedPower += sumComponents(power) - sumComponents(next);
       power = next;
       record.flags |= 1;  // kLinkSpecular
+      lastSpecularPatch = h.patchOfTriangle(point.triangle);
       ray.origin = offsetRayOrigin(point.position, n, newDirection);
       ray.direction = newDirection;
       ray.tMax = kInfinity;
@@ -202,6 +228,12 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
     int r = 0, sLevel = 0;
     float lastTransfer = 0;
     while (true) {
+      // A cluster whose members do not all see each other never receives (its irradiance
+      // would reach members on the far side of a wall): go on down its path.
+      if (r < clusterCount && !h.clusterMayReceive(clusterPath[r])) {
+        ++r;
+        continue;
+      }
       const bool rcvIsCluster = r < clusterCount;
       const float aR = receiverArea(r);
       float irradiance;
@@ -270,6 +302,9 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
       record.depth = uint8_t(std::min(depth, 255));
     }
     if (chainCount > 0) sourceId = chain[sLevel].id;
+    // A link through mirror or glass names the last specular patch (its root element) as
+    // its source: pass 2 aims gather rays at what the receiver sees, not at the emitter.
+    if ((record.flags & 1) && lastSpecularPatch != kNoIndex) sourceId = ElementId::make(ElementKind::Surface, lastSpecularPatch);
     record.source = sourceId;
     return record;
   }

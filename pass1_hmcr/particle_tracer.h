@@ -53,6 +53,9 @@ struct IterationContext {
   // source side of the oracle.
   const std::vector<Rgb>* elementRadiosity = nullptr;
   const std::vector<Rgb>* clusterRadiosity = nullptr;
+  // Per element, patch parameters of the first deposit on an element crossed by geometry
+  // (occluder_split.h), NaN elsewhere: such a leaf shoots only from points that see it.
+  const std::vector<Vec2>* occluderAnchors = nullptr;
 };
 
 ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);

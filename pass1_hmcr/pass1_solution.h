@@ -19,8 +19,8 @@ struct Pass1Statistics {
   uint32_t iterations = 0;
   uint32_t incrementalIterations = 0;
   uint64_t particles = 0;
-  // Rays the particles traced (path segments and penumbra shadow rays); not kept in the
-  // solution file (0 after loading one).
+  // Rays pass 1 traced (particle path segments, penumbra shadow rays, and the light-leak
+  // guard rays of occluder_split.h); not kept in the solution file (0 after loading one).
   uint64_t rays = 0;
   double seconds = 0;
   // Energy bookkeeping (luminance-free: sums of RGB, W). Emitted = absorbed + escaped +
@@ -70,12 +70,13 @@ class Pass1Solution {
   Rgb irradianceOf(ElementId element) const;
   Rgb emittedRadiosityOf(ElementId element) const;   // pi L_e of the element's side
 
-  // Smooth (Gouraud-style) value at a surface point: interpolation of corner values, each
-  // corner the area-weighted average of the leaves of the patch side touching it, hanging
-  // corners (T-junctions) replaced by the interpolation along the coarser neighbour's edge.
-  // Corners shared by neighbouring patches that are (nearly) coplanar with the same material
-  // and share the vertex are averaged over all of them, and hanging corners along such a
-  // shared edge follow the coarser side, so flat walls made of many triangles show no seams.
+  // Smooth (Gouraud-style) value at a surface point: interpolation of the leaf's corner
+  // values (linear on triangles, bilinear on quads). Corners are welded over a smooth surface
+  // (neighbouring patches of one material and side, normals within 3 degrees, joined through
+  // shared corners); a corner is the area-weighted average of the leaves touching it, unless
+  // it lies strictly inside a leaf edge (a T-junction between levels, or a mesh T-junction at
+  // any ratio along a patch edge), where it takes that edge's linear interpolation. So the
+  // field is continuous across every leaf edge and every shared patch edge of the surface.
   // Needs buildCornerValues(). Returns reflected radiosity or irradiance.
   Rgb smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const;
   Rgb smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const;

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
@@ -40,6 +41,7 @@ class Solver {
   }
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
+  bool descendsPastOccluder(uint32_t element);  // tests the element on first use
   std::vector<ShootingSource> collectSources(bool includeLights, double* totalWeight) const;
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
@@ -52,6 +54,7 @@ class Solver {
   std::vector<Rgb> unshot_;  // radiosity to shoot next (incremental: unshot; regular: total B)
   std::vector<Rgb64> received_;
   std::vector<uint32_t> hits_;        // deposits at each element, all iterations
+  std::vector<Vec2> occluderAnchors_;  // see IterationContext::occluderAnchors
   std::vector<uint8_t> splitMarks_;   // leaves at an irradiance discontinuity, to split
   double splitBudget_ = 0;            // eps Phi_max
   void splitAtDiscontinuities();
@@ -98,10 +101,19 @@ void Solver::growState() {
       sol_.irradiance.push_back(sol_.irradiance[e.parent]);
       unshot_.push_back(unshot_[e.parent]);
     }
+    occluderAnchors_.push_back(Vec2{NAN, NAN});
     received_.push_back(Rgb64{});
     hits_.push_back(0);
     splitMarks_.push_back(0);
   }
+}
+
+bool Solver::descendsPastOccluder(uint32_t element) {
+  SurfaceElement& e = sol_.hierarchy.mutableElements()[element];
+  if (e.occluderState == kOccluderUntested)  // once per element, serially: deterministic
+    e.occluderState = elementCrossedByGeometry(scene_, sol_.hierarchy, element, &sol_.statistics.rays)
+                          ? kOccluderCrossed : kOccluderClear;
+  return e.occluderState == kOccluderCrossed && e.area * 0.25f >= minArea_;
 }
 
 uint32_t Solver::subdivide(uint32_t element) {
@@ -156,8 +168,14 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
         if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
       }
-      while (h.elements()[e].gradientSplit)
+      // On below gradient splits, and below elements that geometry crosses or stands on
+      // (occluder_split.h) down to the minimum area, so no receiver spans both sides of a wall.
+      while (h.elements()[e].gradientSplit || descendsPastOccluder(e)) {
+        if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+      }
+      if (h.elements()[e].occluderState == kOccluderCrossed && std::isnan(occluderAnchors_[e].x))
+        occluderAnchors_[e] = r.uv;  // the first hit: a point of the side that receives
       ++hits_[e];
       received_[e].add(r.power);
       receiver = ElementId::make(ElementKind::Surface, e);
@@ -289,6 +307,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   if (used.particles == 0 && used.timeBudgetSeconds <= 0 && used.convergence <= 0) used.particles = 1'000'000;
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
+  sol_.statistics.rays += h.leakGuardRays();
   // Per-iteration costs (source table, push-pull, link merge) grow with the patch count, so
   // a time-bounded run shoots at least one particle per patch per iteration.
   uint64_t perIteration = used.particlesPerIteration;
@@ -314,6 +333,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     }
   if (!(stats.emittedPower > 0)) throw InputError("pass 1: the scene emits no light (no emitter, no punctual light)");
 
+  // Until an iteration shoots, all the emitted power is unshot: a solve cancelled or out of
+  // time before its first iteration must say so (and keep its energy bookkeeping balanced).
+  stats.unshotPower = stats.emittedPower;
+  stats.unshotFraction = 1.0;
   Phase phase = Phase::Incremental;
   double unshotPower = stats.emittedPower;
   double regularWeight = 0;
@@ -356,6 +379,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     updateClusterRadiosity();
     ctx.elementRadiosity = &unshot_;
     ctx.clusterRadiosity = &clusterUnshot_;
+    ctx.occluderAnchors = &occluderAnchors_;
 
     records.assign(count, ParticleRecord{});
     constexpr uint64_t kChunk = 1024;
