@@ -22,6 +22,7 @@ int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel) {
   ProgressBar progress(options.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
   const Pass1Solution solution = solvePass1(scene, settings, progress.callback(), &cancel);
   progress.finish();
+  warnIfPass1Unfinished(solution, cancel.cancelled());
   saveSolution(solution, options.output);
   if (!options.quiet) {
     const Pass1Statistics& s = solution.statistics;

@@ -91,7 +91,9 @@ MethodResult renderPath(const RenderJob& job) {
 Pass1Solution obtainPass1(const RenderJob& job, double timeBudgetSeconds, const Pass1IterationCallback& onIteration) {
   if (!job.options.pass1File.empty()) return loadSolution(job.options.pass1File, job.scene);
   const Pass1Settings settings = makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed);
-  return solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration);
+  Pass1Solution solution = solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration);
+  warnIfPass1Unfinished(solution, job.cancel.cancelled());
+  return solution;
 }
 
 std::string describePass1(const RenderJob& job, const Pass1Solution& solution) {
@@ -147,6 +149,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   settings.maxDepth = job.options.maxDepth;
   if (job.options.alpha) settings.alpha = *job.options.alpha;
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
+  if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;
   if (budget > 0) {
     const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     settings.timeBudgetSeconds = std::max(1e-3, budget - used);

@@ -146,6 +146,8 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       options.previewEvery = parseInteger<int>(arg, cursor.value(arg), 1, 1000000);
     } else if (arg == "--alpha") {
       options.alpha = float(parseReal(arg, cursor.value(arg), 1e-3, 1.0));
+    } else if (arg == "--link-standin") {
+      options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
     } else if (arg == "--short-ray") {
       options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
     } else if (arg == "--pass1-share") {
@@ -168,6 +170,7 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
     throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
   if ((options.alpha || options.shortRayFactor) && options.method != "final" && options.method != "guided")
     throw InputError("options --alpha and --short-ray need --method final or guided");
+  if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
   if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
                                      options.pass1.minAreaFraction))
     throw InputError("option --pass1 loads a saved solution: --preview-every, --particles, --eps and --min-area "
@@ -280,6 +283,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
   --alpha A                   final/guided: BSDF share of the gather mixture (default 0.5)
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
+  --link-standin SR           final: link sources smaller than SR steradians stand in for their light
+                              without gather rays (default 0: off, see pass2_settings.h)
   --pass1-share S             final/guided under --time: pass 1's share of the budget (default 0.25)
 
 exit codes: 0 success, 1 bad input, 2 system error, 3 interrupted

@@ -40,6 +40,7 @@ struct RenderOptions {
   int previewEvery = 0;             // firstpass: write the image every K pass-1 iterations
   std::optional<float> alpha;           // final/guided: BSDF share of the gather mixture
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
+  std::optional<float> linkStandIn;     // final: solid angle (sr) below which link sources stand in
   double pass1TimeShare = 0.25;         // final/guided under --time: pass 1's share of the budget
 };
 

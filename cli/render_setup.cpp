@@ -1,6 +1,7 @@
 #include "cli/render_setup.h"
 
 #include <iostream>
+#include <sstream>
 
 #include "scene/gltf/gltf_loader.h"
 
@@ -28,6 +29,21 @@ Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSe
   if (options.eps) settings.eps = *options.eps;
   if (options.minAreaFraction) settings.minAreaFraction = *options.minAreaFraction;
   return settings;
+}
+
+bool warnIfPass1Unfinished(const Pass1Solution& solution, bool interrupted) {
+  const Pass1Statistics& s = solution.statistics;
+  if (!(s.unshotFraction >= solution.settings.incrementalUnshotFraction)) return false;
+  std::ostringstream message;
+  message.precision(3);
+  message << "twopass: warning: pass 1 stopped " << (interrupted ? "(interrupted)" : "by its time budget") << " after "
+          << s.iterations << " iterations with " << 100 * s.unshotFraction
+          << "% of the emitted power not yet distributed (the incremental phase goes on to "
+          << 100 * solution.settings.incrementalUnshotFraction
+          << "%): the first pass lacks that light and 'final' comes out darker; give more --time, a "
+             "larger --pass1-share, or --particles\n";
+  std::cerr << message.str();
+  return true;
 }
 
 }  // namespace twopass::cli

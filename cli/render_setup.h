@@ -8,6 +8,7 @@
 
 #include "cli/options.h"
 #include "pass1_hmcr/pass1_settings.h"
+#include "pass1_hmcr/pass1_solution.h"
 #include "scene/scene_description.h"
 
 namespace twopass::cli {
@@ -18,5 +19,10 @@ SceneDescription loadSceneWithWarnings(const std::filesystem::path& scene, bool 
 std::unique_ptr<tbb::global_control> limitThreads(int threads);
 
 Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed);
+
+// Warns on stderr when pass 1 stopped (time budget or Ctrl-C) before its incremental phase
+// brought the unshot power under its threshold: the solution then lacks that light (the
+// first pass is dark, final mode biased low by about that fraction). Returns whether it warned.
+bool warnIfPass1Unfinished(const Pass1Solution& solution, bool interrupted);
 
 }  // namespace twopass::cli

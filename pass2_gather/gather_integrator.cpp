@@ -45,6 +45,8 @@ void validate(const Pass2Settings& s) {
                      "that pass 1 missed would be lost");
   if (!(s.shortRayFactor >= 0.0f) || !std::isfinite(s.shortRayFactor))
     throw InputError("pass 2: the short-ray factor must be a non-negative number");
+  if (!(s.linkStandInSolidAngle >= 0.0f) || !(s.linkStandInSolidAngle <= 4.0f * kPi))
+    throw InputError("pass 2: the link stand-in solid angle must be in [0, 4 pi] steradians");
 }
 
 void renderTile(const GatherTracer& tracer, const PixelTile& tile, int width, uint32_t firstSample, uint32_t endSample,
@@ -170,7 +172,8 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
                            {"maxDepth", std::to_string(settings.maxDepth)},
                            {"rays", std::to_string(result.raysTraced)},
                            {"alpha", std::to_string(settings.alpha)},
-                           {"shortRayFactor", std::to_string(settings.shortRayFactor)}};
+                           {"shortRayFactor", std::to_string(settings.shortRayFactor)},
+                           {"linkStandInSolidAngle", std::to_string(settings.linkStandInSolidAngle)}};
   if (result.nonFiniteSamples > 0)
     result.image.metadata.emplace_back("nonFiniteSamples", std::to_string(result.nonFiniteSamples));
   return result;

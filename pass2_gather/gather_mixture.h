@@ -1,35 +1,48 @@
 // The link mixture of pass 2 (METHOD.md section 2): at a gathering point on leaf e, the
 // links arriving at e and its ancestors give each source element a probability in
 // proportion to the irradiance it delivered; a gather direction is drawn with probability
-// alpha from the cosine lobe, otherwise towards a uniform point of a source chosen by
-// those probabilities.
+// alpha from the cosine lobe, otherwise towards a point of a source chosen by those
+// probabilities.
+//
+// Two-step link choice, no per-leaf tables: the receivers on the leaf's chain (the leaf,
+// its ancestor elements, its clusters) are chosen by their total link weight (irradiance),
+// then one of the chosen receiver's links by its own weight. Memory is one entry per
+// usable link (the links already bound it), and the tables build in O(links).
+//
+// A point on the chosen source is drawn in proportion to pass 1's reflected radiosity:
+// descend the source's tree (cluster -> member patch -> elements) choosing each child by
+// its reflected power, then a uniform point in the leaf. The area density at a leaf z of
+// source S is then B_r(z) / Phi_r(S) (reflected radiosity over the source's reflected
+// power), so samples go to the lit parts of large sources rather than uniformly over them.
+// Measured on the kitchen: with uniform points, link sampling raised the per-sample error
+// over BSDF sampling alone; see pass2_settings.h for the current numbers.
 //
 // Which links count (decided here, see linkWeight):
 //  - links from punctual lights are left out: all their power is direct light, which
 //    next-event estimation counts;
-//  - links flagged kLinkSpecular are left out: their light arrives through a mirror or
-//    glass, not from the direction of the source, so aiming at the source would miss it
-//    (caustics are found by the cosine share);
-//  - a surface source that both emits and reflects carries emitted and reflected power in
-//    one link; only the reflected share counts, reflected B / total B of the source
-//    (area averages for clusters). A pure emitter (albedo 0) thus gets probability 0.
+//  - links flagged kLinkSpecular name the mirror or glass patch the light last left (pass 1
+//    records it so): they count with all their power (next-event estimation cannot reach
+//    light through a mirror), and a point on that patch is drawn uniformly (it holds no
+//    radiosity to sample by). The gather ray then reflects or refracts on as the path does,
+//    so caustics on diffuse surfaces are aimed at instead of found by chance;
+//  - a source that both emits and reflects carries emitted and reflected power in one link;
+//    only the reflected share counts. A pure emitter (albedo 0) thus gets probability 0.
 // These choices only shape the sampling density; the estimator divides by the exact
 // mixture pdf, so none of them biases the result.
 //
 // The pdf of a direction (solid angle), with z the FIRST surface the ray hits:
-//   alpha * p_cos + (1 - alpha) * sum over sources S containing z of P_S d^2 / (A_S |cos_z|).
+//   alpha * p_cos + (1 - alpha) * sum_R P_R sum_{S in R, S contains z} P_{R,S} p_S(z) d^2 / |cos_z|.
 // This is the pdf in the measure of first-hit points: a link sample whose point y is
 // hidden behind another surface is a sample of a hidden point with zero contribution (the
 // tracer rejects it), not a sample of the occluder. So the directions' pdf integrates to
-// alpha + (1 - alpha) * (share of link samples whose point is visible), which is 1 when
-// every source is fully visible.
+// alpha + (1 - alpha) * (share of link samples whose point is visible).
 //
-// Memory: every leaf's table repeats the links of its ancestors (merged by source): on the
-// kitchen scene at 1M particles ~100 entries per leaf, 80 MB for 50k leaves, eight times
-// the solution itself. Per-receiver tables sampled in two steps (receiver on the chain by
-// total weight, then a link) would remove the repetition at a higher pdf cost.
+// "S contains z" is an interval test: every surface leaf gets a number in a depth-first
+// order over clusters, patches and element trees, and every element or cluster the
+// interval of the leaves below it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -39,38 +52,90 @@
 
 namespace twopass {
 
+// One usable link at one receiver.
 struct MixtureEntry {
-  ElementId source;       // surface element or cluster
-  float probability = 0;  // P_S, over the entries of one leaf (sums to 1)
-  float cdf = 0;          // cumulative probability up to and including this entry
-  float inverseArea = 0;  // 1 / A_S
+  ElementId source;        // surface element or cluster
+  uint32_t regionBegin = 0;  // leaves of the source: numbers in [regionBegin, regionEnd)
+  uint32_t regionEnd = 0;
+  float probability = 0;     // P_{R,S}, over the entries of one receiver (sums to 1)
+  float cdf = 0;             // cumulative probability up to and including this entry
+  float inversePower = 0;    // 1 / Phi_r(S), reflected power of the source (luminance, W)
+  float inverseArea = 0;     // mirror / glass sources only: points are uniform, density 1 / A_S
+  Rgb irradiance{0.0f};      // reflected irradiance the source delivers to the receiver, W/m^2
+};
+
+// The mixture at one gathering point: the receivers of its chain that hold entries.
+struct GatherSources {
+  static constexpr int kMaxReceivers = 96;
+  struct Receiver {
+    uint32_t first = 0, count = 0;  // entries in GatherMixture
+    float probability = 0;          // P_R
+    float cdf = 0;
+  };
+  std::array<Receiver, kMaxReceivers> receivers;
+  int count = 0;
+  bool empty() const { return count == 0; }
+};
+
+// Links of one leaf that stand in for part of its irradiance without rays (final mode,
+// Pass2Settings::linkStandInSolidAngle): their reflected irradiance, and the regions of
+// their sources, which gather rays then give zero weight so nothing is counted twice.
+struct LinkStandIns {
+  static constexpr int kMaxStandIns = 32;
+  Rgb irradiance{0.0f};  // W/m^2 at the receiving leaf
+  int count = 0;
+  std::array<std::pair<uint32_t, uint32_t>, kMaxStandIns> regions;  // leaf-number intervals
+  std::array<float, kMaxStandIns> power;  // reflected power of each region's source
 };
 
 class GatherMixture {
  public:
-  // Builds the table of every leaf (both sides) in parallel; deterministic.
+  // Builds the per-receiver tables, the leaf numbering and the power sums; deterministic.
   explicit GatherMixture(const Pass1Solution& solution);
 
   const Pass1Solution& solution() const { return *solution_; }
 
-  // The entries of a leaf, sorted by source id; empty for an invalid id or a leaf without
-  // usable links (the gather then samples the cosine lobe only).
-  std::span<const MixtureEntry> entriesOf(ElementId leaf) const;
+  // The mixture at a leaf (invalid leaf: empty, the gather samples the cosine lobe only).
+  void sourcesAt(ElementId leaf, GatherSources& out) const;
 
-  // The link share of the mixture actually used at a leaf: alpha, or 1 when it has no links.
-  static float bsdfShare(std::span<const MixtureEntry> entries, float alpha) {
-    return entries.empty() ? 1.0f : alpha;
-  }
+  // The entries of one receiver (element or cluster), sorted by source id.
+  std::span<const MixtureEntry> entriesOf(ElementId receiver) const;
 
-  // The entry chosen by u in [0, 1).
-  static const MixtureEntry& pick(std::span<const MixtureEntry> entries, float u);
+  // The BSDF share of the mixture actually used: alpha, or 1 without links.
+  static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }
 
-  // Sum over the sources containing `hitLeaf` (the leaf, its ancestor elements and, for
-  // front sides, its clusters) of P_S / A_S: the link pdf in area measure at the hit.
-  float areaDensityAt(std::span<const MixtureEntry> entries, ElementId hitLeaf) const;
+  // The entry chosen by u in [0, 1) (receiver by P_R, then entry by P_{R,S}).
+  const MixtureEntry& pick(const GatherSources& sources, float u) const;
+
+  // A point of `source` drawn by reflected power: uChoice picks the member patch and the
+  // children down to a leaf, uPoint the point in the leaf. Returns false when the source has
+  // no reflected power.
+  bool samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point) const;
+
+  // Sum over receivers and their sources containing `hitLeaf` of P_R P_{R,S} p_S(hit): the
+  // link pdf in area measure at the hit.
+  float areaDensityAt(const GatherSources& sources, ElementId hitLeaf) const;
 
   // Solid-angle link pdf for a first hit at `hitLeaf`, `distance` away, |cos| at the hit.
-  float linkPdf(std::span<const MixtureEntry> entries, ElementId hitLeaf, float distance, float absCosHit) const;
+  float linkPdf(const GatherSources& sources, ElementId hitLeaf, float distance, float absCosHit) const;
+
+  // What a gather ray's first hit is for the pdf: the leaf on a diffuse surface, the patch's
+  // root element on mirror and glass (specular link sources); invalid on a miss.
+  ElementId targetAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
+
+  // Whether any point of the triangle's patch (either side) holds reflected light, i.e. can
+  // be a link sample of a power-sampled source. False for pure emitters such as a window.
+  bool reflectsLight(uint32_t triangle) const;
+
+  // Sources of the gathering point's links that stand in for their light: surface elements
+  // holding reflected light that look smaller than `maxSolidAngle` (area over the squared
+  // distance of the centroid) from `position`. Their light: every link whose source lies
+  // inside one, plus, of a link whose source contains one, the region's share of the
+  // source's reflected power (how the sampling model spreads a coarse source's light).
+  // `normal` faces the side being gathered.
+  void standInsAt(const GatherSources& sources, Vec3 position, Vec3 normal, float maxSolidAngle,
+                  LinkStandIns& out) const;
+  bool inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) const;
 
   // Whether `hitLeaf` lies in the region of `source` (its subtree, side included).
   bool contains(ElementId source, ElementId hitLeaf) const;
@@ -78,21 +143,38 @@ class GatherMixture {
   // The weight a link gets before normalization (0: left out): luminance of its power
   // times the reflected share of its source, over the receiver's area.
   float linkWeight(const Link& link, ElementId receiver) const;
+  // The irradiance (W/m^2, RGB) a usable link delivers: its power times the reflected share
+  // (1 for specular links) over the receiver's area.
+  Rgb linkIrradiance(const Link& link, ElementId receiver) const;
+
+  // Reflected power (luminance, W) of an element's subtree or a cluster's members.
+  double reflectedPower(ElementId id) const;
 
   size_t entryCount() const { return entries_.size(); }
-  size_t bytesUsed() const {
-    return entries_.capacity() * sizeof(MixtureEntry) + offsets_.capacity() * 4 + clusterShare_.capacity() * 4;
-  }
+  size_t bytesUsed() const;
 
  private:
-  // Ancestors of a leaf that can be link sources, the leaf first. Returns the count.
-  int regionChain(ElementId leaf, ElementId* out, int capacity) const;
+  struct Region {
+    uint32_t begin = 0, end = 0;
+  };
+  Region regionOf(ElementId id) const;
   float reflectedShare(ElementId source) const;
+  bool isSpecularSource(ElementId source) const;
+  void numberLeaves();
+  void sumPowers();
+  void buildEntries();
+  void linkReceivers();
 
   const Pass1Solution* solution_;
-  std::vector<uint32_t> offsets_;  // per surface element: [offsets_[e], offsets_[e + 1])
+  std::vector<Region> elementRegion_, clusterRegion_;
+  std::vector<float> elementPower_;          // subtree reflected power per element
+  std::vector<double> clusterPowerPrefix_;   // over clusterPatchOrder: front-root powers
+  std::vector<float> clusterShare_;          // reflected / total radiosity per cluster
+  // Entries of receiver element e: [elementOffset_[e], elementOffset_[e + 1]); clusters alike.
+  std::vector<uint32_t> elementOffset_, clusterOffset_;
+  std::vector<float> elementWeight_, clusterWeight_;  // total link weight per receiver
+  std::vector<ElementId> elementUp_, clusterUp_;      // nearest strict ancestor with entries
   std::vector<MixtureEntry> entries_;
-  std::vector<float> clusterShare_;  // reflected / total radiosity per cluster
 };
 
 }  // namespace twopass

@@ -29,11 +29,11 @@ void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* 
 
 }  // namespace
 
-float GatherTracer::gatherPdf(std::span<const MixtureEntry> entries, float bsdfPdf, ElementId hitLeaf, float distance,
+float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, ElementId hitLeaf, float distance,
                               float absCosHit) const {
-  const float share = GatherMixture::bsdfShare(entries, settings_.alpha);
+  const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
   if (share >= 1.0f) return bsdfPdf;
-  const float link = mixture_.linkPdf(entries, hitLeaf, distance, absCosHit);
+  const float link = mixture_.linkPdf(sources, hitLeaf, distance, absCosHit);
   return share * bsdfPdf + (1.0f - share) * link;
 }
 
@@ -59,8 +59,13 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     (direct ? out.direct : out.indirect) += value;
   };
 
+  GatherSources sources;  // the link mixture of the current gathering point
+  LinkStandIns standIns;  // final mode, first gathering point: links standing in for light
+  bool reflectedStoodIn = false;
+  float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
   for (int depth = 0; hit; ++depth) {
+    float expectedContribution = -1;  // >= 0: guided roulette applies at this step
     const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
     known.reset();
     const Material& material = scene_.description().materials[point.material];
@@ -82,6 +87,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         addLight(throughput * emitted * weight, diffuseVertices <= 1);
       }
     }
+    // The gather ray hit a source whose light stands in by its links: only its emission counts.
+    if (reflectedStoodIn) break;
     if (depth >= settings_.maxDepth) break;
 
     const Rgb baseColor = scene_.baseColor(point);
@@ -91,6 +98,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     if (diffuse && diffuseVertices == 0) {
       out.albedo = albedoTint * baseColor;
       out.firstPass = throughput * solution_.radiosityOf(leaf) * kInvPi;
+      pixelEstimate = luminance(out.firstPass);
     }
     if (diffuse && diffuseVertices > 0 && settings_.mode == GatherMode::Final) {
       const float elementSize = leaf.valid() ? std::sqrt(solution_.sourceArea(leaf)) : 0.0f;
@@ -106,9 +114,18 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     const Vec2 uChoices = sampler.next2D();
     const Vec2 uLightPoint = sampler.next2D();
     const Vec2 uDirection = sampler.next2D();
+    // Which leaf of a link's source holds the point: no stratification needed.
+    const float uSourceChoice = sampler.nextUnstratified1D();
 
     if (diffuse) {
-      const std::span<const MixtureEntry> entries = mixture_.entriesOf(leaf);
+      mixture_.sourcesAt(leaf, sources);
+      const bool standInsHere =
+          settings_.mode == GatherMode::Final && diffuseVertices == 0 && settings_.linkStandInSolidAngle > 0;
+      if (standInsHere) {
+        const Vec3 facing = dot(point.geometricNormal, wo) >= 0 ? point.geometricNormal : -point.geometricNormal;
+        mixture_.standInsAt(sources, point.position, facing, settings_.linkStandInSolidAngle, standIns);
+        addLight(throughput * baseColor * kInvPi * standIns.irradiance, false);
+      }
       const Vec3 origin = scene_.spawnRayOrigin(point, wo);
       if (lights_.lightCount() > 0) {
         const DirectLightSample light = lights_.sampleDirect(origin, uChoices.x, uLightPoint);
@@ -121,10 +138,13 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
               if (!light.isDelta) {
                 const uint32_t triangle = lights_.lights()[light.light].index;
                 const Vec3 n = scene_.triangleNormal(triangle);
-                float b1, b2;
-                barycentricsOf(scene_, triangle, light.position, &b1, &b2);
-                const ElementId lightLeaf = solution_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
-                const float mixturePdf = gatherPdf(entries, bsdf.pdf(wo, light.direction), lightLeaf, light.distance,
+                ElementId lightLeaf;  // stays invalid where links cannot aim (no reflected light)
+                if (mixture_.reflectsLight(triangle)) {
+                  float b1, b2;
+                  barycentricsOf(scene_, triangle, light.position, &b1, &b2);
+                  lightLeaf = solution_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
+                }
+                const float mixturePdf = gatherPdf(sources, bsdf.pdf(wo, light.direction), lightLeaf, light.distance,
                                                    std::fabs(dot(light.direction, n)));
                 weight = powerHeuristic(light.pdf, mixturePdf);
               }
@@ -135,7 +155,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       }
 
       // The gather direction: one sample of the mixture.
-      const float share = GatherMixture::bsdfShare(entries, settings_.alpha);
+      const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
       const MixtureEntry* chosen = nullptr;
       Vec3 direction, target;
       if (uChoices.y < share) {
@@ -143,8 +163,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         if (!s) break;
         direction = s->direction;
       } else {
-        chosen = &GatherMixture::pick(entries, (uChoices.y - share) / (1.0f - share));
-        target = solution_.sampleSourcePoint(chosen->source, uDirection, nullptr, nullptr);
+        chosen = &mixture_.pick(sources, (uChoices.y - share) / (1.0f - share));
+        if (!mixture_.samplePoint(chosen->source, uSourceChoice, uDirection, &target)) break;
         const Vec3 toTarget = target - origin;
         const float d = length(toTarget);
         if (!(d > 0.0f)) break;
@@ -157,9 +177,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const std::optional<Hit> nextHit = scene_.intersect(next);
       if (!nextHit) break;  // no environment light
       const SurfacePoint nextPoint = scene_.surfacePoint(next, *nextHit);
-      const bool nextDiffuse = !scene_.description().materials[nextPoint.material].isSpecular();
-      const ElementId nextLeaf =
-          nextDiffuse ? solution_.leafAt(nextPoint.triangle, nextHit->b1, nextHit->b2, nextPoint.frontFace) : ElementId{};
+      // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
+      const ElementId nextLeaf = mixture_.targetAt(nextPoint.triangle, nextHit->b1, nextHit->b2, nextPoint.frontFace);
       if (chosen) {
         // The link sample is the point `target`: if something else is hit first, the sample
         // is a hidden point and contributes nothing (see gather_mixture.h).
@@ -168,10 +187,17 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
             !mixture_.contains(chosen->source, nextLeaf))
           break;
       }
-      const float pdf = gatherPdf(entries, bsdf.pdf(wo, direction), nextLeaf, nextHit->t,
+      reflectedStoodIn = standInsHere && mixture_.inStandIn(standIns, nextLeaf);
+      const float pdf = gatherPdf(sources, bsdf.pdf(wo, direction), nextLeaf, nextHit->t,
                                   std::fabs(dot(nextPoint.geometricNormal, direction)));
       if (!(pdf > 0.0f) || !std::isfinite(pdf)) break;
       throughput *= f / pdf;
+      // Pass-1 roulette where the path goes on from a diffuse hit: always in guided mode, and
+      // in final mode after short rays (a long one just reads the element: nothing to save).
+      if (nextLeaf.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[nextLeaf.index()].patch].diffuse &&
+          (settings_.mode == GatherMode::Guided ||
+           nextHit->t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
+        expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
       afterSpecular = false;
       previousPdf = pdf;
       previousPosition = next.origin;
@@ -193,7 +219,16 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     }
 
     const float uRoulette = sampler.nextUnstratified1D();
-    if (depth + 1 >= kRouletteStartDepth) {
+    if (expectedContribution >= 0.0f && pixelEstimate > 0.0f) {
+      // Guided: roulette by what the path is expected to add (throughput x pass-1 radiosity
+      // of the point it reached) against what pass 1 expects of the whole pixel, the
+      // adjoint-driven roulette of Vorba and Krivanek (2016) with pass 1 as the adjoint:
+      // paths that matter survive, paths that cannot change the pixel end early.
+      const float survival =
+          std::clamp(expectedContribution / (kRouletteWindow * pixelEstimate), kMinimumSurvival, 1.0f);
+      if (!(uRoulette < survival)) break;
+      throughput /= survival;
+    } else if (depth + 1 >= kRouletteStartDepth) {
       // Survival by throughput without the eta^2 factors (as the path tracer).
       const float survival = std::min(1.0f, maxComponent(throughput) / radianceScale);
       if (!(uRoulette < survival)) break;

@@ -41,6 +41,14 @@ struct GatherSample {
 class GatherTracer {
  public:
   static constexpr int kRouletteStartDepth = 3;
+  // Guided roulette: a path expected to add at least this share of the pixel always goes on;
+  // below, it survives in proportion, never with less than kMinimumSurvival (which bounds
+  // the weight of light pass 1 did not see). Measured on the kitchen (160 x 90, 64 spp, one
+  // thread, relative MSE x CPU seconds, lower is better; the path tracer 0.33): window 0.1:
+  // 0.42, 0.3: 0.35, 0.5: 0.35, 1: 0.29, 3: 0.47; at window 1, minimum 0.02 / 0.05 / 0.2:
+  // 0.32 / 0.29 / 0.29.
+  static constexpr float kRouletteWindow = 1.0f;
+  static constexpr float kMinimumSurvival = 0.1f;
 
   // All references must outlive the tracer; it is stateless and safe to share.
   GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
@@ -52,7 +60,7 @@ class GatherTracer {
   // The solid-angle pdf with which a gather at a diffuse point samples `direction`, given
   // the first hit of the ray (`hitLeaf` on the side facing the point, `distance`, |cos| at
   // the hit; an invalid leaf for a miss or a specular surface). Exposed for tests.
-  float gatherPdf(std::span<const MixtureEntry> entries, float bsdfPdf, ElementId hitLeaf, float distance,
+  float gatherPdf(const GatherSources& sources, float bsdfPdf, ElementId hitLeaf, float distance,
                   float absCosHit) const;
 
  private:

@@ -31,7 +31,13 @@ struct Pass2Settings {
   //   alpha 1.0: 0.0054 / 0.0023
   // Flat between 0.4 and 0.7, rising steeply below 0.3 where the directions the links
   // under-sample (light pass 1 attributed to coarse or missing sources) get large weights.
-  // 0.5 sits in the middle of the flat part.
+  // 0.5 sits in the middle of the flat part. (Those numbers are of the first mixture, with
+  // uniform points on sources.) With points drawn by reflected power and specular links,
+  // on the kitchen (1M-particle pass 1, 160 x 90, 64 spp, relative MSE against the 4096-spp
+  // path-traced reference, one thread, about the same time per sample for every alpha),
+  // guided / final: alpha 0.3: 0.096 / 0.0093, 0.5: 0.056 / 0.0072, 0.7: 0.052 / 0.0070,
+  // 1.0 (BSDF only): guided = the path tracer's estimator / 0.0080. Still flat from 0.5
+  // to 0.7 and steep below; 0.5 stays.
   float alpha = 0.5f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
   // continues the path instead of reading the element average (final mode only).
@@ -41,6 +47,15 @@ struct Pass2Settings {
   // mostly pass 1's own, see the pass-2 report); 1 is the smallest factor that covers
   // the contact band one element wide, at no measurable cost.
   float shortRayFactor = 1.0f;
+  // Final mode: at the first gathering point, link sources that look smaller than this
+  // solid angle (sr) stand in for their light with pass 1's link irradiance, and gather rays
+  // that hit them get zero weight (0 = off). See gather_mixture.h for which sources qualify.
+  // Measured on the kitchen (160 x 90, 64 spp, relative MSE / mean bias against the 4096-spp
+  // path-traced reference, one thread): off 0.00707 / +0.66%, 0.01 sr 0.00711 / +0.69%,
+  // 0.05 sr 0.00730 / +0.75%, 0.1 sr 0.00947 / +1.36%, at the same time per sample: the
+  // rays it saves are few and the coarse links' light it spreads adds bias. It does not pay,
+  // so it is off; the option stays so the measurement can be repeated on other scenes.
+  float linkStandInSolidAngle = 0.0f;
   GatherMode mode = GatherMode::Final;
 };
 

@@ -56,5 +56,20 @@ TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
   EXPECT_FALSE(fs::exists(dir / "out.exr"));
 }
 
+// A time budget too short for pass 1's incremental phase is said, not silently rendered
+// dark; a pass 1 that finishes it says nothing.
+TEST(CliPass1, PassOneCutShortByTheTimeBudgetWarns) {
+  const auto dir = freshTestDir("pass1-short");
+  const auto kitchen = fs::path(TWOPASS_SOURCE_DIR) / "scenes" / "kitchen" / "kitchen.gltf";
+  const CommandResult cut = runTwopass("render '" + kitchen.string() + "' --time 0.05 --resolution 16x9 -o short.exr -q", dir);
+  ASSERT_EQ(cut.exitCode, 0) << cut.err;
+  EXPECT_NE(cut.err.find("warning: pass 1 stopped by its time budget"), std::string::npos) << cut.err;
+  EXPECT_TRUE(fs::exists(dir / "short.exr"));
+  const CommandResult solved =
+      runTwopass("pass1 '" + kitchen.string() + "' --particles 300000 -o kitchen.tp1 -q", dir);
+  ASSERT_EQ(solved.exitCode, 0) << solved.err;
+  EXPECT_EQ(solved.err.find("warning: pass 1 stopped"), std::string::npos) << solved.err;
+}
+
 }  // namespace
 }  // namespace twopass::test

@@ -71,7 +71,9 @@ INSTANTIATE_TEST_SUITE_P(
                     BadOptionCase{"--max-depth x", "--max-depth"}, BadOptionCase{"--seed", "needs a value"},
                     BadOptionCase{"--method magic", "--method"}, BadOptionCase{"--frobnicate", "--frobnicate"},
                     BadOptionCase{"--camera nosuchcamera", "nosuchcamera"},
-                    BadOptionCase{"-o picture.jpg", "picture.jpg"}),
+                    BadOptionCase{"-o picture.jpg", "picture.jpg"}, BadOptionCase{"--link-standin -1", "--link-standin"},
+                    BadOptionCase{"--link-standin 0.1 --method guided", "--link-standin"},
+                    BadOptionCase{"--alpha 0", "--alpha"}),
     [](const testing::TestParamInfo<BadOptionCase>& info) {
       std::string name;
       for (char c : info.param.arguments) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';

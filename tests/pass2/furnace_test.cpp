@@ -2,6 +2,9 @@
 // with albedo rho) every pixel sees E / (1 - rho), in both modes.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
+#include "pass2_gather/gather_mixture.h"
 #include "pass2_test_util.h"
 
 namespace twopass {
@@ -27,6 +30,49 @@ TEST_P(Pass2Furnace, EveryPixelSeesEmissionOverOneMinusAlbedo) {
     // The first-pass layer is B / pi of the elements seen: E / (1 - rho) up to pass 1's error.
     EXPECT_NEAR(pass2test::layerMean(r.image, "firstpass"), expected, 0.02 * expected);
   }
+}
+
+// Links standing in for their sources' light (final mode) count that light once: gather
+// rays that hit a standing-in source get zero weight. With the largest threshold 78% of the
+// irradiance of every leaf stands in. The links inside a standing-in region are exact (the
+// links of a leaf's chain sum to its irradiance, to rounding); a coarser link whose source
+// contains the region gives it the region's share of its reflected power, which ignores how
+// much of that coarse source the point sees: measured +2.65% here (5.132 for 5), hence 4%.
+// (The option does not pay on the kitchen either, see pass2_settings.h; it is off by default.)
+TEST(Pass2FurnaceStandIn, LinksStandingInCountTheirLightOnce) {
+  const float rho = 0.8f;
+  const RenderScene scene(test::furnaceBox(rho, 1.0f));
+  const Pass1Solution solution = pass2test::solve(scene, 400'000);
+  const GatherMixture mixture(solution);
+  const float everything = 4.0f * kPi;
+  int leavesWithStandIns = 0, leaves = 0;
+  double standInShare = 0;
+  for (uint32_t e = 0; e < solution.hierarchy.elements().size(); ++e) {
+    const SurfaceElement& element = solution.hierarchy.elements()[e];
+    if (!element.isLeaf()) continue;
+    const ElementId leaf = ElementId::make(ElementKind::Surface, e);
+    GatherSources sources;
+    mixture.sourcesAt(leaf, sources);
+    LinkStandIns standIns;
+    mixture.standInsAt(sources, solution.hierarchy.elementCentroid(e), solution.hierarchy.elementNormal(e), everything,
+                       standIns);
+    ++leaves;
+    if (standIns.count > 0) {
+      ++leavesWithStandIns;
+      standInShare += luminance(standIns.irradiance) / luminance(solution.irradianceOf(leaf));
+    }
+  }
+  ASSERT_GT(leavesWithStandIns, leaves / 10) << "stand-ins must occur for the test to mean anything";
+  std::printf("%d of %d leaves have stand-ins, mean share of their irradiance %.3f\n", leavesWithStandIns, leaves,
+              standInShare / leavesWithStandIns);
+  const Camera camera = test::lookAt({0.5f, 0.5f, 0.1f}, {0.2f, -0.1f, 1}, {0, 1, 0}, 1.2f);
+  Pass2Settings settings = pass2test::pass2Settings(GatherMode::Final, 24, 16, 16);
+  settings.linkStandInSolidAngle = everything;
+  const Pass2RenderResult r = pass2test::renderPass2(scene, solution, camera, settings);
+  const double expected = 1.0 / (1.0 - rho);
+  EXPECT_NEAR(pass2test::layerMean(r.image), expected, 0.04 * expected);
+  // Direct light is not touched by stand-ins.
+  EXPECT_NEAR(pass2test::layerMean(r.image, "direct"), 1.0 + rho, 0.015 * (1.0 + rho));
 }
 
 INSTANTIATE_TEST_SUITE_P(Albedos, Pass2Furnace, ::testing::Values(0.5f, 0.8f));

@@ -75,8 +75,11 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
   const Vec3 targets[] = {{0.278f, 0.0f, 0.28f}, {0.30f, 0.30f, 0.559f}, {0.02f, 0.0f, 0.54f}, {0.0f, 0.5f, 0.03f}};
   for (const Vec3& target : targets) {
     const GatherPoint g = gatherPointSeen(*scene_, *solution_, centre, target);
-    const std::span<const MixtureEntry> entries = mixture.entriesOf(g.leaf);
-    ASSERT_GE(entries.size(), 20u) << "a point with many links";
+    GatherSources sources;
+    mixture.sourcesAt(g.leaf, sources);
+    size_t entryCount = 0;
+    for (int r = 0; r < sources.count; ++r) entryCount += sources.receivers[size_t(r)].count;
+    ASSERT_GE(entryCount, 20u) << "a point with many links";
     const Material& material = scene_->description().materials[g.point.material];
     const Bsdf bsdf(material.kind, scene_->baseColor(g.point), material.ior, g.point.shadingNormal, g.point.geometricNormal);
 
@@ -85,8 +88,9 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
     int visible = 0;
     RandomStream rng(5, 0, 0);
     for (int i = 0; i < linkSamples; ++i) {
-      const MixtureEntry& m = GatherMixture::pick(entries, rng.next1D());
-      const Vec3 y = solution_->sampleSourcePoint(m.source, rng.next2D(), nullptr, nullptr);
+      const MixtureEntry& m = mixture.pick(sources, rng.next1D());
+      Vec3 y;
+      ASSERT_TRUE(mixture.samplePoint(m.source, rng.next1D(), rng.next2D(), &y));
       const Vec3 direction = normalize(y - g.point.position);
       const Ray ray{scene_->spawnRayOrigin(g.point, direction), direction};
       Hit hit;
@@ -111,14 +115,14 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
         Hit hit;
         SurfacePoint p;
         const ElementId leaf = firstHitLeaf(*scene_, *solution_, ray, &hit, &p);
-        const float pdf = tracer.gatherPdf(entries, bsdf.pdf(g.wo, direction), leaf, hit.t,
+        const float pdf = tracer.gatherPdf(sources, bsdf.pdf(g.wo, direction), leaf, hit.t,
                                            std::fabs(dot(p.geometricNormal, direction)));
         if (std::isfinite(pdf)) integral += pdf;
       }
     integral *= 4.0 * kPi / (double(nCos) * nPhi);
     // Stratified integration and 1e5 Bernoulli samples: both errors are ~0.1-0.2%; measured
     // differences 0.0000-0.0014 at the four points.
-    std::printf("mixture pdf integral %.4f, expected %.4f (acceptance %.4f, %zu entries)\n", integral, expectedIntegral, acceptance, entries.size());
+    std::printf("mixture pdf integral %.4f, expected %.4f (acceptance %.4f, %zu entries)\n", integral, expectedIntegral, acceptance, entryCount);
     EXPECT_NEAR(integral, expectedIntegral, 0.005) << "acceptance " << acceptance << ", target (" << target.x << ", "
                                                    << target.y << ", " << target.z << ")";
   }
@@ -137,15 +141,30 @@ TEST_F(Pass2Mixture, RegionsFollowTheTreesAndTheSide) {
   const GatherPoint back = gatherPointSeen(*scene_, *solution_, {0.278f, 0.274f, 0.28f}, {0.278f, 0.274f, 0.6f});
   const uint32_t backPatch = solution_->hierarchy.elements()[back.leaf.index()].patch;
   EXPECT_FALSE(mixture.contains(ElementId::make(ElementKind::Surface, backPatch), g.leaf));
-  // Every entry is a surface element or cluster, probabilities sum to 1 and the cdf ends at 1.
-  const std::span<const MixtureEntry> entries = mixture.entriesOf(g.leaf);
-  double sum = 0;
-  for (const MixtureEntry& m : entries) {
-    EXPECT_TRUE(m.source.kind() == ElementKind::Surface || m.source.kind() == ElementKind::Cluster);
-    sum += m.probability;
+  // Every entry is a surface element or cluster; per receiver and over the receivers of the
+  // chain, probabilities sum to 1 and the cdf ends at 1.
+  GatherSources sources;
+  mixture.sourcesAt(g.leaf, sources);
+  ASSERT_GE(sources.count, 2);
+  double receiverSum = 0;
+  for (int r = 0; r < sources.count; ++r) receiverSum += sources.receivers[size_t(r)].probability;
+  EXPECT_NEAR(receiverSum, 1.0, 1e-5);
+  EXPECT_EQ(sources.receivers[size_t(sources.count - 1)].cdf, 1.0f);
+  int receiversWithEntries = 0;
+  for (ElementId id = g.leaf; id.valid(); id = solution_->parentOf(id)) {
+    const std::span<const MixtureEntry> entries = mixture.entriesOf(id);
+    if (entries.empty()) continue;
+    ++receiversWithEntries;
+    double sum = 0;
+    for (const MixtureEntry& m : entries) {
+      EXPECT_TRUE(m.source.kind() == ElementKind::Surface || m.source.kind() == ElementKind::Cluster);
+      EXPECT_TRUE(m.regionBegin < m.regionEnd);
+      sum += m.probability;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-5);
+    EXPECT_EQ(entries.back().cdf, 1.0f);
   }
-  EXPECT_NEAR(sum, 1.0, 1e-5);
-  EXPECT_EQ(entries.back().cdf, 1.0f);
+  EXPECT_EQ(receiversWithEntries, sources.count);
 }
 
 // The lamp has albedo 0 here: all its link power is emission (NEE's), so no leaf gets a
@@ -161,11 +180,99 @@ TEST_F(Pass2Mixture, PureEmittersAreNoGatherSources) {
       ++lampLinks;
   ASSERT_GT(lampLinks, 0u);  // pass 1 did record them
   const auto& elements = solution_->hierarchy.elements();
+  size_t entries = 0;
   for (uint32_t e = 0; e < elements.size(); ++e)
-    for (const MixtureEntry& m : mixture.entriesOf(ElementId::make(ElementKind::Surface, e)))
+    for (const MixtureEntry& m : mixture.entriesOf(ElementId::make(ElementKind::Surface, e))) {
+      ++entries;
       if (m.source.kind() == ElementKind::Surface) {
         EXPECT_NE(elements[m.source.index()].patch, lampPatch) << "probability " << m.probability;
       }
+    }
+  EXPECT_GT(entries, 100u);
+}
+
+// Points of a source are drawn in proportion to pass 1's reflected radiosity: over many
+// samples of the largest cluster and of a refined patch, each leaf's share of the samples
+// matches B_r(leaf) A(leaf) / Phi_r(source), and the area density the pdf uses at a leaf
+// integrates (sum of density x area over the leaves) to 1.
+TEST_F(Pass2Mixture, SourcePointsFollowTheReflectedPower) {
+  const GatherMixture mixture(*solution_);
+  const ElementHierarchy& h = solution_->hierarchy;
+  // The top cluster, and the most refined patch root.
+  ElementId cluster;
+  for (uint32_t c = 0; c < h.clusters().size(); ++c)
+    if (h.clusters()[c].parent == kNoIndex) cluster = ElementId::make(ElementKind::Cluster, c);
+  uint32_t bestPatch = 0;
+  std::vector<int> leavesPerPatch(h.patches().size(), 0);
+  for (const SurfaceElement& e : h.elements())
+    if (e.isLeaf() && !e.backSide) ++leavesPerPatch[e.patch];
+  for (uint32_t p = 0; p < h.patches().size(); ++p)
+    if (leavesPerPatch[p] > leavesPerPatch[bestPatch]) bestPatch = p;
+  ASSERT_GE(leavesPerPatch[bestPatch], 64);
+  for (const ElementId source : {cluster, ElementId::make(ElementKind::Surface, bestPatch)}) {
+    ASSERT_TRUE(source.valid());
+    const double power = mixture.reflectedPower(source);
+    ASSERT_GT(power, 0.0);
+    // Expected share per leaf, and the density integral.
+    std::vector<double> expected(h.elements().size(), 0.0);
+    double densityIntegral = 0;
+    for (uint32_t e = 0; e < h.elements().size(); ++e) {
+      const ElementId leaf = ElementId::make(ElementKind::Surface, e);
+      if (!h.elements()[e].isLeaf() || !mixture.contains(source, leaf)) continue;
+      expected[e] = mixture.reflectedPower(leaf) / power;
+      densityIntegral += mixture.reflectedPower(leaf) / power;  // B_r / Phi_r(S) x A
+    }
+    EXPECT_NEAR(densityIntegral, 1.0, 1e-4);
+    const int samples = 400'000;
+    std::vector<int> counts(h.elements().size(), 0);
+    RandomStream rng(11, source.bits, 0);
+    for (int i = 0; i < samples; ++i) {
+      Vec3 y;
+      ASSERT_TRUE(mixture.samplePoint(source, rng.next1D(), rng.next2D(), &y));
+      // Find the leaf holding y: the patch whose plane and parameter range contain it.
+      bool found = false;
+      for (uint32_t p = 0; p < h.patches().size() && !found; ++p) {
+        const Patch& patch = h.patches()[p];
+        if (!patch.diffuse || std::fabs(dot(y - patch.origin, patch.normal)) > 1e-5f) continue;
+        const Vec3 d = y - patch.origin;
+        const float e11 = dot(patch.edge1, patch.edge1), e12 = dot(patch.edge1, patch.edge2), e22 = dot(patch.edge2, patch.edge2);
+        const float r1 = dot(d, patch.edge1), r2 = dot(d, patch.edge2), det = e11 * e22 - e12 * e12;
+        const Vec2 uv{(e22 * r1 - e12 * r2) / det, (e11 * r2 - e12 * r1) / det};
+        const float tol = 1e-5f;
+        const bool inside = uv.x >= -tol && uv.y >= -tol && (patch.isQuad ? uv.x <= 1 + tol && uv.y <= 1 + tol : uv.x + uv.y <= 1 + tol);
+        if (!inside) continue;
+        const uint32_t leaf = h.leafContaining(p, {std::clamp(uv.x, 0.0f, 1.0f), std::clamp(uv.y, 0.0f, 1.0f)});
+        if (expected[leaf] == 0.0) continue;  // a coplanar patch of another source
+        ++counts[leaf];
+        found = true;
+      }
+      ASSERT_TRUE(found) << "sample " << i << " outside the source's lit leaves";
+    }
+    // Chi-square over leaves with >= 20 expected samples (the rest pooled).
+    double chi2 = 0, pooledExpected = 0, pooledCount = 0;
+    int bins = 0;
+    for (size_t e = 0; e < expected.size(); ++e) {
+      if (expected[e] == 0.0) continue;
+      const double want = expected[e] * samples;
+      if (want < 20) {
+        pooledExpected += want;
+        pooledCount += counts[e];
+        continue;
+      }
+      chi2 += (counts[e] - want) * (counts[e] - want) / want;
+      ++bins;
+    }
+    if (pooledExpected > 0) {
+      chi2 += (pooledCount - pooledExpected) * (pooledCount - pooledExpected) / pooledExpected;
+      ++bins;
+    }
+    // For k bins the statistic has mean k - 1 and sd sqrt(2 (k - 1)): allow 5 sd.
+    const double dof = bins - 1;
+    std::printf("source %s: %d bins, chi2 %.1f (dof %.0f)\n", source.kind() == ElementKind::Cluster ? "cluster" : "patch",
+                bins, chi2, dof);
+    EXPECT_GT(bins, 30);
+    EXPECT_LT(chi2, dof + 5 * std::sqrt(2 * dof));
+  }
 }
 
 }  // namespace
