@@ -1,15 +1,17 @@
-// Corner values for smooth shading (Pass1Solution::computeCornerValues): leaf corners are
-// welded in world space, so neighbouring patches of one smooth surface (same material, same
-// side, normals within a few degrees, sharing a vertex) share their corner values, and every
-// hanging corner (inside a coarser leaf's edge, in the same patch or across a patch edge)
-// takes that edge's interpolation. The interpolated value is then continuous across leaf
-// and patch edges alike, except where the mesh itself has T-junctions.
+// Corner values for smooth shading (Pass1Solution::computeCornerValues). Leaf corners are
+// welded in world space per smooth surface (diffuse patches of one material and side whose
+// normals agree to a few degrees, joined through shared corners). A welded vertex is free
+// (the area-weighted average of the leaves touching it) unless it lies strictly inside a
+// leaf edge: then it hangs, and takes the linear interpolation along the longest such
+// edge. Every leaf interpolates its corners linearly along its edges, so with every hanging
+// vertex on the line between its edge's ends the field is continuous across all leaf edges:
+// T-junctions between levels inside a patch, leaves of neighbouring patches meeting along a
+// shared edge, and mesh T-junctions (a patch corner inside a neighbour's edge, at any ratio).
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 #include "core/rng.h"
 #include "pass1_hmcr/pass1_solution.h"
@@ -22,50 +24,95 @@ namespace {
 // turns by a degree or two per patch.
 constexpr float kSmoothCosine = 0.9986f;  // 3 degrees
 
-// Welds points closer than `tolerance` (per axis) that carry the same surface key, in the
-// order they are inserted (one welder per surface, filled serially).
+// Open-addressing map from a 64-bit cell key to the head of a list (no per-entry
+// allocation: the corner welders make millions of lookups).
+class CellMap {
+ public:
+  explicit CellMap(size_t expected) {
+    size_t capacity = 16;
+    while (capacity < 2 * expected) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    values_.assign(capacity, kNoIndex);
+  }
+  uint32_t find(uint64_t key) const {
+    key = key == kEmpty ? 0 : key;
+    for (size_t i = slot(key);; i = (i + 1) & (keys_.size() - 1)) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == kEmpty) return kNoIndex;
+    }
+  }
+  // The value slot of `key`, created holding kNoIndex.
+  uint32_t& at(uint64_t key) {
+    key = key == kEmpty ? 0 : key;
+    if (2 * (used_ + 1) > keys_.size()) grow();
+    size_t i = slot(key);
+    for (; keys_[i] != key && keys_[i] != kEmpty; i = (i + 1) & (keys_.size() - 1)) {
+    }
+    if (keys_[i] == kEmpty) {
+      keys_[i] = key;
+      ++used_;
+    }
+    return values_[i];
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~0ull;
+  size_t slot(uint64_t key) const { return size_t(mix64(key)) & (keys_.size() - 1); }
+  void grow() {
+    std::vector<uint64_t> keys = std::move(keys_);
+    std::vector<uint32_t> values = std::move(values_);
+    keys_.assign(keys.size() * 2, kEmpty);
+    values_.assign(keys.size() * 2, kNoIndex);
+    used_ = 0;
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] != kEmpty) at(keys[i]) = values[i];
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<uint32_t> values_;
+  size_t used_ = 0;
+};
+
+uint64_t cellKey(int64_t x, int64_t y, int64_t z) {
+  return mix64(mix64(mix64(uint64_t(x) ^ 0x9e37'79b9'7f4a'7c15ull) ^ uint64_t(y)) ^ uint64_t(z));
+}
+
+// Welds points closer than `tolerance` (per axis), in insertion order. Cells are much wider
+// than the tolerance so that most lookups touch a single cell.
 class PointWelder {
  public:
-  explicit PointWelder(float tolerance) : tolerance_(tolerance), cell_(4 * tolerance) {}
+  PointWelder(float tolerance, size_t expected) : tolerance_(tolerance), cell_(32 * tolerance), heads_(expected) {}
 
-  // The vertex at p on surface `surface`, or kNoIndex.
-  uint32_t find(Vec3 p, uint32_t surface) const {
+  uint32_t find(Vec3 p) const {
     const int64_t lo[3] = {cellOf(p.x - tolerance_), cellOf(p.y - tolerance_), cellOf(p.z - tolerance_)};
     const int64_t hi[3] = {cellOf(p.x + tolerance_), cellOf(p.y + tolerance_), cellOf(p.z + tolerance_)};
     for (int64_t x = lo[0]; x <= hi[0]; ++x)
       for (int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (int64_t z = lo[2]; z <= hi[2]; ++z) {
-          const auto it = heads_.find(key(x, y, z, surface));
-          for (uint32_t v = it == heads_.end() ? kNoIndex : it->second; v != kNoIndex; v = next_[v])
-            if (surfaces_[v] == surface && std::fabs(positions_[v].x - p.x) <= tolerance_ &&
-                std::fabs(positions_[v].y - p.y) <= tolerance_ && std::fabs(positions_[v].z - p.z) <= tolerance_)
+        for (int64_t z = lo[2]; z <= hi[2]; ++z)
+          for (uint32_t v = heads_.find(cellKey(x, y, z)); v != kNoIndex; v = next_[v])
+            if (std::fabs(positions_[v].x - p.x) <= tolerance_ && std::fabs(positions_[v].y - p.y) <= tolerance_ &&
+                std::fabs(positions_[v].z - p.z) <= tolerance_)
               return v;
-        }
     return kNoIndex;
   }
-  uint32_t insert(Vec3 p, uint32_t surface) {
-    const uint32_t found = find(p, surface);
+  uint32_t insert(Vec3 p) {
+    const uint32_t found = find(p);
     if (found != kNoIndex) return found;
     const uint32_t v = uint32_t(positions_.size());
     positions_.push_back(p);
-    surfaces_.push_back(surface);
-    uint32_t& head = heads_.try_emplace(key(cellOf(p.x), cellOf(p.y), cellOf(p.z), surface), kNoIndex).first->second;
+    uint32_t& head = heads_.at(cellKey(cellOf(p.x), cellOf(p.y), cellOf(p.z)));
     next_.push_back(head);
     head = v;
     return v;
   }
   size_t size() const { return positions_.size(); }
+  Vec3 position(uint32_t v) const { return positions_[v]; }
 
  private:
   int64_t cellOf(float x) const { return int64_t(std::floor(double(x) / double(cell_))); }
-  static uint64_t key(int64_t x, int64_t y, int64_t z, uint32_t surface) {
-    return mix64(mix64(mix64(uint64_t(x) ^ 0x9e37'79b9'7f4a'7c15ull) ^ uint64_t(y)) ^ uint64_t(z)) ^ surface;
-  }
   float tolerance_, cell_;
-  std::unordered_map<uint64_t, uint32_t> heads_;
+  CellMap heads_;
   std::vector<uint32_t> next_;
   std::vector<Vec3> positions_;
-  std::vector<uint32_t> surfaces_;
 };
 
 uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t a) {
@@ -73,30 +120,314 @@ uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t a) {
   return a;
 }
 
-// Smooth surface of each diffuse patch: union of neighbours that share a patch corner.
+int patchCorners(const Patch& patch, Vec3 points[4]) {
+  points[0] = patch.origin;
+  points[1] = patch.origin + patch.edge1;
+  if (!patch.isQuad) {
+    points[2] = patch.origin + patch.edge2;
+    return 3;
+  }
+  points[2] = patch.origin + patch.edge1 + patch.edge2;
+  points[3] = patch.origin + patch.edge2;
+  return 4;
+}
+
+// Smooth surface of each diffuse patch: union of neighbours that share a patch corner
+// (welded within the tolerance), have the same material and normals that agree. Serial:
+// one welder lookup per corner.
 std::vector<uint32_t> smoothSurfaces(const ElementHierarchy& h, float tolerance) {
   const auto& patches = h.patches();
   std::vector<uint32_t> parent(patches.size());
   std::iota(parent.begin(), parent.end(), 0u);
-  PointWelder corners(tolerance);
-  std::vector<std::vector<uint32_t>> patchesAt;
+  PointWelder corners(tolerance, 3 * patches.size());
+  // Patches at each welded corner, as a linked list through the (patch, corner) slots.
+  std::vector<uint32_t> firstAt, nextSlot(4 * patches.size(), kNoIndex);
   for (uint32_t p = 0; p < patches.size(); ++p) {
     const Patch& patch = patches[p];
     if (!patch.diffuse) continue;
-    const Vec3 points[4] = {patch.origin, patch.origin + patch.edge1,
-                            patch.isQuad ? patch.origin + patch.edge1 + patch.edge2 : patch.origin + patch.edge2,
-                            patch.origin + patch.edge2};
-    for (int k = 0; k < (patch.isQuad ? 4 : 3); ++k) {
-      const uint32_t v = corners.insert(points[k], 0);
-      if (v >= patchesAt.size()) patchesAt.resize(v + 1);
-      for (uint32_t q : patchesAt[v])
+    Vec3 points[4];
+    const int count = patchCorners(patch, points);
+    for (int k = 0; k < count; ++k) {
+      const uint32_t v = corners.insert(points[k]);
+      if (v >= firstAt.size()) firstAt.resize(v + 1, kNoIndex);
+      for (uint32_t slot = firstAt[v]; slot != kNoIndex; slot = nextSlot[slot]) {
+        const uint32_t q = slot / 4;
         if (patches[q].material == patch.material && dot(patches[q].normal, patch.normal) >= kSmoothCosine)
           parent[findRoot(parent, q)] = findRoot(parent, p);
-      patchesAt[v].push_back(p);
+      }
+      nextSlot[4 * p + uint32_t(k)] = firstAt[v];
+      firstAt[v] = 4 * p + uint32_t(k);
     }
   }
   for (uint32_t p = 0; p < patches.size(); ++p) parent[p] = findRoot(parent, p);
   return parent;
+}
+
+// A hanging vertex's interpolation: value = (1 - t) value(a) + t value(b), from the longest
+// leaf edge (a, b) holding it strictly inside.
+struct Hanging {
+  uint32_t a = kNoIndex, b = kNoIndex;
+  float t = 0;
+  float length = 0;  // of the edge; 0 while the vertex is free
+};
+
+float largestDifference(Rgb x, Rgb y) {
+  return std::max({std::fabs(x.x - y.x), std::fabs(x.y - y.y), std::fabs(x.z - y.z)});
+}
+
+struct VertexValue {
+  Rgb b{0.0f}, h{0.0f};
+  double weight = 0;
+};
+
+// Everything one surface needs; `leaves` its leaves in element order.
+class SurfaceCorners {
+ public:
+  SurfaceCorners(const Pass1Solution& s, std::span<const uint32_t> leaves, float tolerance)
+      : s_(s), leaves_(leaves), tolerance_(tolerance), welder_(tolerance, 2 * leaves.size() + 4) {}
+
+  void compute(CornerValues& out);
+
+ private:
+  void weld();
+  void averageLeaves();
+  void hangAlongLeafEdges();
+  void hangAlongPatchBorders();
+  void offer(uint32_t v, uint32_t a, uint32_t b, float t, float length) {
+    if (v == a || v == b || length <= hanging_[v].length) return;
+    hanging_[v] = {a, b, t, length};
+  }
+  void solveHanging();
+
+  const Pass1Solution& s_;
+  std::span<const uint32_t> leaves_;
+  float tolerance_;
+  PointWelder welder_;
+  std::vector<uint32_t> cornerVertex_;  // 4 per leaf
+  std::vector<VertexValue> values_;
+  std::vector<Hanging> hanging_;
+};
+
+void SurfaceCorners::weld() {
+  cornerVertex_.assign(4 * leaves_.size(), kNoIndex);
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    Vec3 corners[4];
+    const int count = s_.hierarchy.elementCorners(leaves_[i], corners);
+    for (int k = 0; k < count; ++k) cornerVertex_[4 * i + size_t(k)] = welder_.insert(corners[k]);
+  }
+  values_.assign(welder_.size(), VertexValue{});
+  hanging_.assign(welder_.size(), Hanging{});
+}
+
+void SurfaceCorners::averageLeaves() {
+  const auto& elements = s_.hierarchy.elements();
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    const uint32_t e = leaves_[i];
+    const float area = elements[e].area;
+    const Rgb b = s_.reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * area;
+    const Rgb h = s_.irradiance[e] * area;
+    for (int k = 0; k < 4 && cornerVertex_[4 * i + size_t(k)] != kNoIndex; ++k) {
+      VertexValue& v = values_[cornerVertex_[4 * i + size_t(k)]];
+      v.b += b;
+      v.h += h;
+      v.weight += area;
+    }
+  }
+  for (VertexValue& v : values_)
+    if (v.weight > 0) {
+      v.b /= float(v.weight);
+      v.h /= float(v.weight);
+    }
+}
+
+// Subdivision halves edges, so a finer neighbour's corners sit at the dyadic points of an
+// edge (its own patch, or a neighbour patch meeting it along the whole edge).
+void SurfaceCorners::hangAlongLeafEdges() {
+  // (a, b): the piece searched, with its welded ends (ia, ib); (va, vb): the whole edge.
+  auto descend = [&](auto&& self, Vec3 a, Vec3 b, uint32_t ia, uint32_t ib, float ta, float tb, uint32_t va,
+                     uint32_t vb, float length, int depth) -> void {
+    if (depth > 24) return;
+    const Vec3 m = (a + b) * 0.5f;
+    const float tm = 0.5f * (ta + tb);
+    const uint32_t vm = welder_.find(m);
+    // A piece shorter than the weld tolerance finds its own end: nothing hangs there.
+    if (vm == kNoIndex || vm == ia || vm == ib) return;
+    offer(vm, va, vb, tm, length);
+    self(self, a, m, ia, vm, ta, tm, va, vb, length, depth + 1);
+    self(self, m, b, vm, ib, tm, tb, va, vb, length, depth + 1);
+  };
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    Vec3 corners[4];
+    const int count = s_.hierarchy.elementCorners(leaves_[i], corners);
+    const uint32_t* ids = &cornerVertex_[4 * i];
+    for (int k = 0; k < count; ++k) {
+      const Vec3 a = corners[k], b = corners[(k + 1) % count];
+      const uint32_t ia = ids[k], ib = ids[(k + 1) % count];
+      descend(descend, a, b, ia, ib, 0.0f, 1.0f, ia, ib, length(b - a), 0);
+    }
+  }
+}
+
+// Mesh T-junctions: patch edges not shared whole by another patch of the surface (a border
+// of the surface, or an edge holding a neighbour's corner at any ratio). Every leaf vertex
+// on such an edge is tested against the leaf edges lying along such edges.
+void SurfaceCorners::hangAlongPatchBorders() {
+  const auto& elements = s_.hierarchy.elements();
+  const auto& patches = s_.hierarchy.patches();
+  // Patch corners are leaf corners (the leaves at a patch's corners), so they are welded.
+  struct PatchEdge {
+    uint64_t key;  // the two welded corners, smaller first
+    uint32_t patch;
+    uint8_t side;
+  };
+  std::vector<PatchEdge> edges;
+  std::vector<uint32_t> patchList;
+  for (uint32_t e : leaves_)
+    if (patchList.empty() || patchList.back() != elements[e].patch) patchList.push_back(elements[e].patch);
+  std::sort(patchList.begin(), patchList.end());
+  patchList.erase(std::unique(patchList.begin(), patchList.end()), patchList.end());
+  if (patchList.size() < 2) return;  // a lone patch has no neighbour to meet
+  for (uint32_t p : patchList) {
+    Vec3 points[4];
+    const int count = patchCorners(patches[p], points);
+    uint32_t ids[4];
+    for (int k = 0; k < count; ++k) ids[k] = welder_.find(points[k]);
+    for (int k = 0; k < count; ++k) {
+      const uint32_t a = ids[k], b = ids[(k + 1) % count];
+      if (a == kNoIndex || b == kNoIndex) continue;
+      edges.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), p, uint8_t(k)});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const PatchEdge& x, const PatchEdge& y) {
+    return x.key != y.key ? x.key < y.key : x.patch != y.patch ? x.patch < y.patch : x.side < y.side;
+  });
+  // Unshared patch sides, as sorted (patch, side) pairs.
+  std::vector<std::pair<uint32_t, uint8_t>> unshared;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    if (j - i == 1) unshared.push_back({edges[i].patch, edges[i].side});
+    i = j;
+  }
+  if (unshared.empty()) return;
+  std::sort(unshared.begin(), unshared.end());
+  auto isUnshared = [&](uint32_t patch, int side) {
+    return std::binary_search(unshared.begin(), unshared.end(), std::pair<uint32_t, uint8_t>(patch, uint8_t(side)));
+  };
+  // Leaf edges along unshared patch sides (in parameter space: dyadic, so exact).
+  struct Segment {
+    uint32_t a, b;
+  };
+  std::vector<Segment> segments;
+  double totalLength = 0;
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    const SurfaceElement& leaf = elements[leaves_[i]];
+    const bool isQuad = patches[leaf.patch].isQuad;
+    const Vec2 uv[4] = {leaf.o, leaf.o + leaf.e1, isQuad ? leaf.o + leaf.e1 + leaf.e2 : leaf.o + leaf.e2, leaf.o + leaf.e2};
+    const int count = isQuad ? 4 : 3;
+    for (int k = 0; k < count; ++k) {
+      const Vec2 p = uv[k], q = uv[(k + 1) % count];
+      int side = -1;
+      if (p.y == 0 && q.y == 0) side = 0;
+      else if (isQuad && p.x == 1 && q.x == 1) side = 1;
+      else if (isQuad && p.y == 1 && q.y == 1) side = 2;
+      else if (p.x == 0 && q.x == 0) side = isQuad ? 3 : 2;
+      else if (!isQuad && p.x + p.y == 1 && q.x + q.y == 1) side = 1;
+      if (side < 0 || !isUnshared(leaf.patch, side)) continue;
+      const uint32_t a = cornerVertex_[4 * i + size_t(k)], b = cornerVertex_[4 * i + size_t((k + 1) % count)];
+      if (a == b) continue;
+      segments.push_back({a, b});
+      totalLength += length(welder_.position(b) - welder_.position(a));
+    }
+  }
+  if (segments.empty()) return;
+  // Segments registered in the cells of points spaced half a cell along them; a vertex on a
+  // segment is then within a quarter cell (plus the tolerance) of a registered cell.
+  const float cell = std::max(float(totalLength / double(segments.size())), 64 * tolerance_);
+  auto cellOf = [&](float x) { return int64_t(std::floor(double(x) / double(cell))); };
+  CellMap heads(4 * segments.size());
+  std::vector<std::pair<uint32_t, uint32_t>> entries;  // (segment, next)
+  for (uint32_t k = 0; k < segments.size(); ++k) {
+    const Vec3 a = welder_.position(segments[k].a), b = welder_.position(segments[k].b);
+    const int steps = 1 + int(std::ceil(2.0f * length(b - a) / cell));
+    uint64_t lastKey = 0;
+    for (int j = 0; j <= steps; ++j) {
+      const Vec3 p = a + (b - a) * (float(j) / float(steps));
+      const uint64_t key = cellKey(cellOf(p.x), cellOf(p.y), cellOf(p.z));
+      if (j > 0 && key == lastKey) continue;
+      lastKey = key;
+      uint32_t& head = heads.at(key);
+      entries.push_back({k, head});
+      head = uint32_t(entries.size() - 1);
+    }
+  }
+  const float reach = 0.25f * cell + tolerance_;
+  std::vector<uint32_t> onBorder;
+  for (const Segment& g : segments) onBorder.push_back(g.a), onBorder.push_back(g.b);
+  std::sort(onBorder.begin(), onBorder.end());
+  onBorder.erase(std::unique(onBorder.begin(), onBorder.end()), onBorder.end());
+  for (uint32_t v : onBorder) {
+    const Vec3 p = welder_.position(v);
+    const int64_t lo[3] = {cellOf(p.x - reach), cellOf(p.y - reach), cellOf(p.z - reach)};
+    const int64_t hi[3] = {cellOf(p.x + reach), cellOf(p.y + reach), cellOf(p.z + reach)};
+    for (int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (int64_t z = lo[2]; z <= hi[2]; ++z)
+          for (uint32_t i = heads.find(cellKey(x, y, z)); i != kNoIndex; i = entries[i].second) {
+            const Segment& g = segments[entries[i].first];
+            if (g.a == v || g.b == v) continue;
+            const Vec3 a = welder_.position(g.a), d = welder_.position(g.b) - a;
+            const float len2 = dot(d, d);
+            const float t = dot(p - a, d) / len2;
+            const float len = std::sqrt(len2);
+            // Strictly inside (not within the tolerance of an end) and on the line.
+            if (t * len <= tolerance_ || (1 - t) * len <= tolerance_) continue;
+            if (length(a + d * t - p) > tolerance_) continue;
+            offer(v, g.a, g.b, t, len);
+          }
+  }
+}
+
+void SurfaceCorners::solveHanging() {
+  std::vector<uint32_t> order;
+  for (uint32_t v = 0; v < hanging_.size(); ++v)
+    if (hanging_[v].length > 0) order.push_back(v);
+  if (order.empty()) return;
+  // Longest edges first, so a nested chain settles in one sweep; partial overlaps of
+  // collinear edges (mesh T-junctions) form cycles that converge geometrically.
+  std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+    return hanging_[x].length != hanging_[y].length ? hanging_[x].length > hanging_[y].length : x < y;
+  });
+  float scale = 0;
+  for (const VertexValue& v : values_) scale = std::max({scale, maxComponent(v.b), maxComponent(v.h)});
+  for (int sweep = 0; sweep < 200; ++sweep) {
+    float change = 0;
+    for (uint32_t v : order) {
+      const Hanging& g = hanging_[v];
+      const Rgb b = values_[g.a].b * (1 - g.t) + values_[g.b].b * g.t;
+      const Rgb h = values_[g.a].h * (1 - g.t) + values_[g.b].h * g.t;
+      change = std::max({change, largestDifference(b, values_[v].b), largestDifference(h, values_[v].h)});
+      values_[v].b = b;
+      values_[v].h = h;
+    }
+    if (!(change > 1e-7f * scale)) break;
+  }
+}
+
+void SurfaceCorners::compute(CornerValues& out) {
+  weld();
+  averageLeaves();
+  hangAlongLeafEdges();
+  hangAlongPatchBorders();
+  solveHanging();
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    const uint32_t slot = out.offset[leaves_[i]];
+    for (int k = 0; k < 4 && cornerVertex_[4 * i + size_t(k)] != kNoIndex; ++k) {
+      const VertexValue& v = values_[cornerVertex_[4 * i + size_t(k)]];
+      out.radiosity[slot + uint32_t(k)] = v.b;
+      out.irradiance[slot + uint32_t(k)] = v.h;
+    }
+  }
 }
 
 }  // namespace
@@ -106,105 +437,59 @@ CornerValues Pass1Solution::computeCornerValues() const {
   const auto& patches = hierarchy.patches();
   CornerValues out;
   out.offset.assign(elements.size(), kNoIndex);
-  // Leaves of diffuse patches, coarse first (so an edge's hanging corners are fixed from the
-  // coarsest leaf whose edge holds them), ties in element order.
   std::vector<uint32_t> leaves;
-  Bounds3 bounds;
+  uint32_t slots = 0;  // 3 per triangle leaf, 4 per quad leaf
   for (uint32_t e = 0; e < elements.size(); ++e)
-    if (elements[e].isLeaf() && patches[elements[e].patch].diffuse) leaves.push_back(e);
+    if (elements[e].isLeaf() && patches[elements[e].patch].diffuse) {
+      out.offset[e] = slots;
+      slots += patches[elements[e].patch].isQuad ? 4 : 3;
+      leaves.push_back(e);
+    }
+  out.radiosity.assign(slots, Rgb(0.0f));
+  out.irradiance.assign(slots, Rgb(0.0f));
+  if (leaves.empty()) return out;
+
+  // Float rounding of world positions: a few ulps of the largest coordinate.
+  Bounds3 bounds;
   for (const Patch& p : patches) {
     bounds.extend(p.origin);
     bounds.extend(p.origin + p.edge1);
     bounds.extend(p.origin + p.edge2);
   }
-  std::stable_sort(leaves.begin(), leaves.end(), [&](uint32_t a, uint32_t b) { return elements[a].area > elements[b].area; });
-  uint32_t next = 0;
-  for (uint32_t e : leaves) {
-    out.offset[e] = next;
-    next += 4;
-  }
-  out.radiosity.assign(next, Rgb(0.0f));
-  out.irradiance.assign(next, Rgb(0.0f));
-  if (leaves.empty()) return out;
-
-  // Float rounding of world positions: a few ulps of the largest coordinate.
   float extent = 1e-3f;
   for (int axis = 0; axis < 3; ++axis)
     extent = std::max({extent, std::fabs(bounds.lower[axis]), std::fabs(bounds.upper[axis])});
   const float tolerance = 4e-6f * extent;
   const std::vector<uint32_t> surfaceOfPatch = smoothSurfaces(hierarchy, tolerance);
-  auto surfaceOf = [&](uint32_t e) { return surfaceOfPatch[elements[e].patch] * 2 + elements[e].backSide; };
 
-  // Surfaces are independent (nothing welds across them): each is processed on its own, in
-  // parallel, its leaves coarse first, so the result does not depend on the thread count.
-  std::stable_sort(leaves.begin(), leaves.end(), [&](uint32_t a, uint32_t b) { return surfaceOf(a) < surfaceOf(b); });
-  std::vector<size_t> surfaceStarts;
-  for (size_t i = 0; i < leaves.size(); ++i)
-    if (i == 0 || surfaceOf(leaves[i]) != surfaceOf(leaves[i - 1])) surfaceStarts.push_back(i);
-  surfaceStarts.push_back(leaves.size());
-  struct Vertex {
-    Rgb b{0.0f}, h{0.0f};
-    double weight = 0;
-  };
-  auto processSurface = [&](size_t begin, size_t end) {
-    const uint32_t surface = surfaceOf(leaves[begin]);
-    PointWelder welder(tolerance);
-    std::vector<uint32_t> cornerVertex(4 * (end - begin), kNoIndex);
-    for (size_t i = begin; i < end; ++i) {
-      Vec3 corners[4];
-      const int count = hierarchy.elementCorners(leaves[i], corners);
-      for (int k = 0; k < count; ++k) cornerVertex[4 * (i - begin) + size_t(k)] = welder.insert(corners[k], surface);
+  // Leaves grouped by surface side (counting sort, element order inside a group). Nothing
+  // welds across groups, so each is processed on its own, in parallel, and the result does
+  // not depend on the thread count.
+  std::vector<uint32_t> groupOf(leaves.size()), groupStart(2 * patches.size() + 1, 0);
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const SurfaceElement& e = elements[leaves[i]];
+    groupOf[i] = surfaceOfPatch[e.patch] * 2 + e.backSide;
+    ++groupStart[groupOf[i] + 1];
+  }
+  std::partial_sum(groupStart.begin(), groupStart.end(), groupStart.begin());
+  std::vector<uint32_t> grouped(leaves.size());
+  {
+    std::vector<uint32_t> fill(groupStart.begin(), groupStart.end() - 1);
+    for (size_t i = 0; i < leaves.size(); ++i) grouped[fill[groupOf[i]]++] = leaves[i];
+  }
+  std::vector<uint32_t> groups;  // non-empty, largest first so big ones start early
+  for (uint32_t g = 0; g + 1 < groupStart.size(); ++g)
+    if (groupStart[g + 1] > groupStart[g]) groups.push_back(g);
+  std::stable_sort(groups.begin(), groups.end(), [&](uint32_t a, uint32_t b) {
+    return groupStart[a + 1] - groupStart[a] > groupStart[b + 1] - groupStart[b];
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, groups.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const uint32_t g = groups[i];
+      SurfaceCorners surface(*this, std::span<const uint32_t>(grouped).subspan(groupStart[g], groupStart[g + 1] - groupStart[g]),
+                             tolerance);
+      surface.compute(out);
     }
-    // Area-weighted average of the leaves touching each vertex.
-    std::vector<Vertex> vertices(welder.size());
-    for (size_t i = begin; i < end; ++i) {
-      const uint32_t e = leaves[i];
-      const Rgb b = reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * elements[e].area;
-      const Rgb h = irradiance[e] * elements[e].area;
-      const int count = patches[elements[e].patch].isQuad ? 4 : 3;
-      for (int k = 0; k < count; ++k) {
-        Vertex& v = vertices[cornerVertex[4 * (i - begin) + size_t(k)]];
-        v.b += b;
-        v.h += h;
-        v.weight += elements[e].area;
-      }
-    }
-    for (Vertex& v : vertices)
-      if (v.weight > 0) {
-        v.b /= float(v.weight);
-        v.h /= float(v.weight);
-      }
-    // Hanging vertices take the interpolation along the coarser leaf's edge, recursively over
-    // the halvings of that edge (subdivision halves edges, so they sit at its dyadic points).
-    auto fixEdge = [&](auto&& self, Vec3 a, Vec3 b, uint32_t va, uint32_t vb, int depth) -> void {
-      if (depth > 24) return;
-      const Vec3 m = (a + b) * 0.5f;
-      const uint32_t vm = welder.find(m, surface);
-      // An edge shorter than the weld tolerance finds its own endpoint: nothing hangs there.
-      if (vm == kNoIndex || vm == va || vm == vb) return;
-      vertices[vm].b = (vertices[va].b + vertices[vb].b) * 0.5f;
-      vertices[vm].h = (vertices[va].h + vertices[vb].h) * 0.5f;
-      self(self, a, m, va, vm, depth + 1);
-      self(self, m, b, vm, vb, depth + 1);
-    };
-    for (size_t i = begin; i < end; ++i) {
-      Vec3 corners[4];
-      const int count = hierarchy.elementCorners(leaves[i], corners);
-      const uint32_t* ids = &cornerVertex[4 * (i - begin)];
-      for (int k = 0; k < count; ++k) fixEdge(fixEdge, corners[k], corners[(k + 1) % count], ids[k], ids[(k + 1) % count], 0);
-    }
-    for (size_t i = begin; i < end; ++i) {
-      const uint32_t e = leaves[i];
-      const int count = patches[elements[e].patch].isQuad ? 4 : 3;
-      for (int k = 0; k < count; ++k) {
-        const Vertex& v = vertices[cornerVertex[4 * (i - begin) + size_t(k)]];
-        out.radiosity[out.offset[e] + uint32_t(k)] = v.b;
-        out.irradiance[out.offset[e] + uint32_t(k)] = v.h;
-      }
-    }
-  };
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, surfaceStarts.size() - 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t s = r.begin(); s < r.end(); ++s) processSurface(surfaceStarts[s], surfaceStarts[s + 1]);
   });
   return out;
 }

@@ -1,7 +1,8 @@
 // The rough first-pass image (METHOD.md section 1): camera rays, mirror and glass traced,
 // and at the first diffuse hit the pass-1 solution shown directly: the emitted radiance
 // plus albedo(x) * H / pi, H the leaf's stored irradiance (flat) or its interpolation from
-// corner values (smooth, crack-free at T-junctions inside a patch), so textures modulate it.
+// corner values (smooth: continuous across leaf edges, T-junctions and the shared edges of
+// coplanar patches), so textures modulate it.
 #pragma once
 
 #include <cstdint>

@@ -250,13 +250,8 @@ TEST(LightLeak, OneAndTwoThreadsGiveTheSameBits) {
   Pass1Settings settings;
   settings.particles = 200'000;
   settings.particlesPerIteration = 25'000;
-  auto solveWith = [&](int threads) {
-    tbb::task_arena arena(threads);
-    Pass1Solution s;
-    arena.execute([&] { s = solvePass1(scene, settings); });
-    return s;
-  };
-  const Pass1Solution one = solveWith(1), two = solveWith(2);
+  const Pass1Solution one = pass1test::solveWithThreads(scene, settings, 1),
+                      two = pass1test::solveWithThreads(scene, settings, 2);
   ASSERT_EQ(one.hierarchy.elements().size(), two.hierarchy.elements().size());
   for (size_t e = 0; e < one.hierarchy.elements().size(); ++e)
     ASSERT_EQ(one.hierarchy.elements()[e].occluderState, two.hierarchy.elements()[e].occluderState);

@@ -1,11 +1,15 @@
 // Scenes and analytic answers shared by the pass-1 tests (REFERENCES.md).
 #pragma once
 
+#include <tbb/task_arena.h>
+
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "pass1_hmcr/pass1_solution.h"
+#include "pass1_hmcr/pass1_solver.h"
 #include "scene/render_scene.h"
 #include "scene/scene_builder.h"
 
@@ -127,6 +131,28 @@ inline size_t objectNamed(const SceneDescription& d, const std::string& name) {
   for (size_t o = 0; o < d.objects.size(); ++o)
     if (d.objects[o].name == name) return o;
   return d.objects.size();
+}
+
+// Largest relative gap between an interior element's radiosity and its children's mean.
+inline double worstPullError(const Pass1Solution& s) {
+  double worst = 0;
+  const auto& elements = s.hierarchy.elements();
+  for (uint32_t e = 0; e < elements.size(); ++e) {
+    if (elements[e].isLeaf()) continue;
+    Rgb mean{0.0f};
+    for (uint32_t k = 0; k < 4; ++k) mean += s.radiosity[elements[e].firstChild + k] * 0.25f;
+    const double scale = std::max(1e-6, double(sumComponents(s.radiosity[e])));
+    worst = std::max(worst, std::fabs(double(sumComponents(mean - s.radiosity[e]))) / scale);
+  }
+  return worst;
+}
+
+// solvePass1 on exactly `threads` worker threads (determinism tests).
+inline Pass1Solution solveWithThreads(const RenderScene& scene, const Pass1Settings& settings, int threads) {
+  tbb::task_arena arena(threads);
+  Pass1Solution solution;
+  arena.execute([&] { solution = solvePass1(scene, settings); });
+  return solution;
 }
 
 }  // namespace twopass::pass1test

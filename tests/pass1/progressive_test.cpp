@@ -28,20 +28,6 @@ double meanRadiosity(const Pass1Solution& s) {
   return sum / area;
 }
 
-// Largest relative gap between an interior element's radiosity and its children's mean.
-double worstPullError(const Pass1Solution& s) {
-  double worst = 0;
-  const auto& elements = s.hierarchy.elements();
-  for (uint32_t e = 0; e < elements.size(); ++e) {
-    if (elements[e].isLeaf()) continue;
-    Rgb mean{0.0f};
-    for (uint32_t k = 0; k < 4; ++k) mean += s.radiosity[elements[e].firstChild + k] * 0.25f;
-    const double scale = std::max(1e-6, double(sumComponents(s.radiosity[e])));
-    worst = std::max(worst, std::fabs(double(sumComponents(mean - s.radiosity[e]))) / scale);
-  }
-  return worst;
-}
-
 Camera insideTheFurnace() {
   Camera camera;
   camera.position = {0.5f, 0.5f, 0.9f};
@@ -64,7 +50,7 @@ TEST(Pass1Progressive, ObserverSeesEveryIterationWithAConsistentSolution) {
     seen.push_back(iteration);
     EXPECT_EQ(s.statistics.iterations, iteration);
     means.push_back(meanRadiosity(s));
-    pullErrors.push_back(worstPullError(s));
+    pullErrors.push_back(pass1test::worstPullError(s));
     incremental.push_back(s.statistics.incrementalIterations);
     if (iteration == 3) {  // the preview renders from the const solution mid-solve
       FirstPassImageSettings image;

@@ -125,13 +125,8 @@ TEST(Pass1Determinism, OneAndTwoThreadsGiveTheSameBits) {
   Pass1Settings settings;
   settings.particles = 400'000;
   settings.particlesPerIteration = 50'000;
-  auto solveWith = [&](int threads) {
-    tbb::task_arena arena(threads);
-    Pass1Solution s;
-    arena.execute([&] { s = solvePass1(scene, settings); });
-    return s;
-  };
-  const Pass1Solution one = solveWith(1), two = solveWith(2);
+  const Pass1Solution one = pass1test::solveWithThreads(scene, settings, 1),
+                      two = pass1test::solveWithThreads(scene, settings, 2);
   ASSERT_EQ(one.hierarchy.elements().size(), two.hierarchy.elements().size());
   ASSERT_EQ(one.links.size(), two.links.size());
   EXPECT_GT(one.statistics.iterations, 4u);
