@@ -319,7 +319,7 @@ const MixtureEntry& GatherMixture::pick(const GatherSources& sources, float u) c
   return it == end ? *(end - 1) : *it;
 }
 
-bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point) const {
+bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point, ElementId* leaf) const {
   const ElementHierarchy& h = solution_->hierarchy;
   double u = std::clamp(double(uChoice), 0.0, 1.0);
   uint32_t e;
@@ -344,6 +344,7 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
       Vec2 st = uPoint;
       if (!h.patches()[h.elements()[e].patch].isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
       *point = h.elementPoint(e, st);
+      *leaf = source;
       return true;
     }
   } else {
@@ -373,6 +374,7 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
   Vec2 st = uPoint;
   if (!h.patches()[h.elements()[e].patch].isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
   *point = h.elementPoint(e, st);
+  *leaf = ElementId::make(ElementKind::Surface, e);
   return true;
 }
 

@@ -108,9 +108,12 @@ class GatherMixture {
   const MixtureEntry& pick(const GatherSources& sources, float u) const;
 
   // A point of `source` drawn by reflected power: uChoice picks the member patch and the
-  // children down to a leaf, uPoint the point in the leaf. Returns false when the source has
-  // no reflected power.
-  bool samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point) const;
+  // children down to a leaf, uPoint the point in the leaf; `leaf` is that leaf (the patch root
+  // for mirror and glass). Returns false when the source has no reflected power.
+  // The sample counts only if a ray towards the point first hits that same leaf: a
+  // different surface just in front (a picture on a wall, a desk on the floor, both in one
+  // cluster) would otherwise be taken for it at the density of the wrong leaf.
+  bool samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point, ElementId* leaf) const;
 
   // Sum over receivers and their sources containing `hitLeaf` of P_R P_{R,S} p_S(hit): the
   // link pdf in area measure at the hit.

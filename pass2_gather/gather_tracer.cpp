@@ -158,13 +158,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
       const MixtureEntry* chosen = nullptr;
       Vec3 direction, target;
+      ElementId targetLeaf;
       if (uChoices.y < share) {
         const std::optional<BsdfSample> s = bsdf.sample(wo, 0.0f, uDirection, TransportMode::Radiance);
         if (!s) break;
         direction = s->direction;
       } else {
         chosen = &mixture_.pick(sources, (uChoices.y - share) / (1.0f - share));
-        if (!mixture_.samplePoint(chosen->source, uSourceChoice, uDirection, &target)) break;
+        if (!mixture_.samplePoint(chosen->source, uSourceChoice, uDirection, &target, &targetLeaf)) break;
         const Vec3 toTarget = target - origin;
         const float d = length(toTarget);
         if (!(d > 0.0f)) break;
@@ -180,12 +181,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
       const ElementId nextLeaf = mixture_.targetAt(nextPoint.triangle, nextHit->b1, nextHit->b2, nextPoint.frontFace);
       if (chosen) {
-        // The link sample is the point `target`: if something else is hit first, the sample
-        // is a hidden point and contributes nothing (see gather_mixture.h).
+        // The link sample is the point `target` in `targetLeaf`: if anything else is hit
+        // first, the sample is a hidden point and contributes nothing (gather_mixture.h).
         const float expected = length(target - next.origin);
-        if (!(std::fabs(nextHit->t - expected) <= 1e-3f * expected + 1e-6f) ||
-            !mixture_.contains(chosen->source, nextLeaf))
-          break;
+        if (!(std::fabs(nextHit->t - expected) <= 1e-3f * expected + 1e-6f) || !(nextLeaf == targetLeaf)) break;
       }
       reflectedStoodIn = standInsHere && mixture_.inStandIn(standIns, nextLeaf);
       const float pdf = gatherPdf(sources, bsdf.pdf(wo, direction), nextLeaf, nextHit->t,

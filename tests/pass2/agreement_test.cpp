@@ -80,6 +80,26 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
 
+// Dark "pictures" hung 0.2 mm in front of the back and right walls, inside the hit-distance
+// tolerance of a link sample (0.1% of ~0.5 m) and in the same clusters as the walls: a
+// link sample of a wall point must not be taken for the picture in front of it (that gave
+// the office +2% with a global z far beyond 4).
+TEST(Pass2Guided, AgreesWithThePathTracerWithSurfacesJustInFrontOfWalls) {
+  SceneDescription d = pass1test::cornellBox(true);
+  const uint32_t dark = addMaterial(d, pass1test::diffuse(Rgb(0.05f, 0.05f, 0.3f)));
+  const float gap = 0.0002f;
+  const Vec3 centre(0.278f, 0.274f, 0.28f);
+  pass1test::addOrientedQuad(d, {0.12f, 0.18f, 0.5592f - gap}, {0.42f, 0.18f, 0.5592f - gap},
+                             {0.42f, 0.42f, 0.5592f - gap}, {0.12f, 0.42f, 0.5592f - gap}, dark, centre, 1,
+                             "back-picture");
+  pass1test::addOrientedQuad(d, {gap, 0.15f, 0.10f}, {gap, 0.15f, 0.45f}, {gap, 0.40f, 0.45f}, {gap, 0.40f, 0.10f},
+                             dark, centre, 1, "right-picture");
+  const RenderScene scene(std::move(d));
+  const Agreement a = compareGuidedWithPath(scene, 32, 32);
+  EXPECT_LT(a.failingShare, 0.01);
+  EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
+}
+
 // Final reads element averages: slightly biased. The reference's own noise on the mean at
 // 512 spp over 1024 pixels is ~0.1%, well inside the 2% allowed.
 TEST(Pass2Final, MeanBiasOnTheCornellBoxIsUnderTwoPercent) {

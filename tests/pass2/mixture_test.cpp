@@ -90,14 +90,16 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
     for (int i = 0; i < linkSamples; ++i) {
       const MixtureEntry& m = mixture.pick(sources, rng.next1D());
       Vec3 y;
-      ASSERT_TRUE(mixture.samplePoint(m.source, rng.next1D(), rng.next2D(), &y));
+      ElementId sampledLeaf;
+      ASSERT_TRUE(mixture.samplePoint(m.source, rng.next1D(), rng.next2D(), &y, &sampledLeaf));
       const Vec3 direction = normalize(y - g.point.position);
       const Ray ray{scene_->spawnRayOrigin(g.point, direction), direction};
       Hit hit;
       SurfacePoint p;
       const ElementId leaf = firstHitLeaf(*scene_, *solution_, ray, &hit, &p);
       const float expected = length(y - ray.origin);
-      visible += leaf.valid() && std::fabs(hit.t - expected) <= 1e-3f * expected + 1e-6f && mixture.contains(m.source, leaf);
+      visible += leaf.valid() && std::fabs(hit.t - expected) <= 1e-3f * expected + 1e-6f && leaf == sampledLeaf;
+      EXPECT_TRUE(mixture.contains(m.source, sampledLeaf));
     }
     const double acceptance = double(visible) / linkSamples;
     EXPECT_GT(acceptance, 0.5);  // the test means something only if most link samples count
@@ -228,25 +230,29 @@ TEST_F(Pass2Mixture, SourcePointsFollowTheReflectedPower) {
     RandomStream rng(11, source.bits, 0);
     for (int i = 0; i < samples; ++i) {
       Vec3 y;
-      ASSERT_TRUE(mixture.samplePoint(source, rng.next1D(), rng.next2D(), &y));
-      // Find the leaf holding y: the patch whose plane and parameter range contain it.
-      bool found = false;
-      for (uint32_t p = 0; p < h.patches().size() && !found; ++p) {
-        const Patch& patch = h.patches()[p];
-        if (!patch.diffuse || std::fabs(dot(y - patch.origin, patch.normal)) > 1e-5f) continue;
-        const Vec3 d = y - patch.origin;
-        const float e11 = dot(patch.edge1, patch.edge1), e12 = dot(patch.edge1, patch.edge2), e22 = dot(patch.edge2, patch.edge2);
-        const float r1 = dot(d, patch.edge1), r2 = dot(d, patch.edge2), det = e11 * e22 - e12 * e12;
-        const Vec2 uv{(e22 * r1 - e12 * r2) / det, (e11 * r2 - e12 * r1) / det};
-        const float tol = 1e-5f;
-        const bool inside = uv.x >= -tol && uv.y >= -tol && (patch.isQuad ? uv.x <= 1 + tol && uv.y <= 1 + tol : uv.x + uv.y <= 1 + tol);
-        if (!inside) continue;
-        const uint32_t leaf = h.leafContaining(p, {std::clamp(uv.x, 0.0f, 1.0f), std::clamp(uv.y, 0.0f, 1.0f)});
-        if (expected[leaf] == 0.0) continue;  // a coplanar patch of another source
-        ++counts[leaf];
-        found = true;
-      }
-      ASSERT_TRUE(found) << "sample " << i << " outside the source's lit leaves";
+      ElementId sampledLeaf;
+      ASSERT_TRUE(mixture.samplePoint(source, rng.next1D(), rng.next2D(), &y, &sampledLeaf));
+      // The point lies in the leaf the sampler names (its patch plane, inside the leaf's
+      // parameter range), and that leaf belongs to the source.
+      ASSERT_TRUE(sampledLeaf.valid() && sampledLeaf.kind() == ElementKind::Surface);
+      const uint32_t leaf = sampledLeaf.index();
+      ASSERT_GT(expected[leaf], 0.0) << "sample " << i << " in a leaf outside the source or without light";
+      const SurfaceElement& element = h.elements()[leaf];
+      const Patch& patch = h.patches()[element.patch];
+      ASSERT_LT(std::fabs(dot(y - patch.origin, patch.normal)), 1e-5f);
+      const Vec3 d = y - patch.origin;
+      const float e11 = dot(patch.edge1, patch.edge1), e12 = dot(patch.edge1, patch.edge2), e22 = dot(patch.edge2, patch.edge2);
+      const float r1 = dot(d, patch.edge1), r2 = dot(d, patch.edge2), det = e11 * e22 - e12 * e12;
+      const Vec2 uv{(e22 * r1 - e12 * r2) / det, (e11 * r2 - e12 * r1) / det};
+      // uv = o + s e1 + t e2 in the patch's parameters.
+      const Vec2 q = uv - element.o;
+      const float elementDet = element.e1.x * element.e2.y - element.e1.y * element.e2.x;
+      const Vec2 st{(q.x * element.e2.y - q.y * element.e2.x) / elementDet,
+                    (element.e1.x * q.y - element.e1.y * q.x) / elementDet};
+      const float tol = 1e-3f;
+      ASSERT_TRUE(st.x >= -tol && st.y >= -tol && (patch.isQuad ? st.x <= 1 + tol && st.y <= 1 + tol : st.x + st.y <= 1 + tol))
+          << "sample " << i << " at (" << st.x << ", " << st.y << ") of its leaf";
+      ++counts[leaf];
     }
     // Chi-square over leaves with >= 20 expected samples (the rest pooled).
     double chi2 = 0, pooledExpected = 0, pooledCount = 0;
