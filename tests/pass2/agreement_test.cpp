@@ -7,6 +7,7 @@
 
 #include "image/image_compare.h"
 #include "pass2_test_util.h"
+#include "scene/gltf/gltf_loader.h"
 
 namespace twopass {
 namespace {
@@ -23,13 +24,14 @@ struct Agreement {
 };
 
 // Welch z per pixel channel between guided and path images of `scene`, K seeds each.
-Agreement compareGuidedWithPath(const RenderScene& scene, int guidedSpp, int pathSpp) {
+Agreement compareGuidedWithPath(const RenderScene& scene, int guidedSpp, int pathSpp,
+                                const Camera& camera = kCornellCamera) {
   const Pass1Solution solution = pass2test::solve(scene, 300'000);
   std::vector<RenderedImage> guided, path;
   for (int k = 0; k < kSeeds; ++k) {
     const Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kWidth, kHeight, guidedSpp, 100 + uint64_t(k));
-    guided.push_back(pass2test::renderPass2(scene, solution, kCornellCamera, s).image);
-    path.push_back(pass2test::renderPath(scene, kCornellCamera, kWidth, kHeight, pathSpp, 200 + uint64_t(k)).image);
+    guided.push_back(pass2test::renderPass2(scene, solution, camera, s).image);
+    path.push_back(pass2test::renderPath(scene, camera, kWidth, kHeight, pathSpp, 200 + uint64_t(k)).image);
   }
   const pass2test::PixelStatistics g = pass2test::statistics(guided), p = pass2test::statistics(path);
   Agreement a;
@@ -80,22 +82,16 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
 
-// Dark "pictures" hung 0.2 mm in front of the back and right walls, inside the hit-distance
-// tolerance of a link sample (0.1% of ~0.5 m) and in the same clusters as the walls: a
-// link sample of a wall point must not be taken for the picture in front of it (that gave
-// the office +2% with a global z far beyond 4).
-TEST(Pass2Guided, AgreesWithThePathTracerWithSurfacesJustInFrontOfWalls) {
-  SceneDescription d = pass1test::cornellBox(true);
-  const uint32_t dark = addMaterial(d, pass1test::diffuse(Rgb(0.05f, 0.05f, 0.3f)));
-  const float gap = 0.0002f;
-  const Vec3 centre(0.278f, 0.274f, 0.28f);
-  pass1test::addOrientedQuad(d, {0.12f, 0.18f, 0.5592f - gap}, {0.42f, 0.18f, 0.5592f - gap},
-                             {0.42f, 0.42f, 0.5592f - gap}, {0.12f, 0.42f, 0.5592f - gap}, dark, centre, 1,
-                             "back-picture");
-  pass1test::addOrientedQuad(d, {gap, 0.15f, 0.10f}, {gap, 0.15f, 0.45f}, {gap, 0.40f, 0.45f}, {gap, 0.40f, 0.10f},
-                             dark, centre, 1, "right-picture");
+// The office of scenes/: blinds, desks, monitors and the glass partition put thin objects
+// and contact everywhere. A link sample whose ray first hits another surface within the
+// hit-distance tolerance (0.1% of the distance: the other face of a thin slat) must not
+// count: that once gave guided +2% here (global z 5.9 in this test), when any leaf of the source cluster
+// was accepted instead of the very leaf sampled.
+TEST(Pass2Guided, AgreesWithThePathTracerInTheOffice) {
+  SceneDescription d = loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "office" / "office.gltf");
+  const Camera camera = selectCamera(d, "");
   const RenderScene scene(std::move(d));
-  const Agreement a = compareGuidedWithPath(scene, 32, 32);
+  const Agreement a = compareGuidedWithPath(scene, 32, 32, camera);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
