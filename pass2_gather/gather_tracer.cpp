@@ -223,8 +223,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // of the point it reached) against what pass 1 expects of the whole pixel, the
       // adjoint-driven roulette of Vorba and Krivanek (2016) with pass 1 as the adjoint:
       // paths that matter survive, paths that cannot change the pixel end early.
-      const float survival =
-          std::clamp(expectedContribution / (kRouletteWindow * pixelEstimate), kMinimumSurvival, 1.0f);
+      const float adjoint = std::clamp(expectedContribution / (kRouletteWindow * pixelEstimate), kMinimumSurvival, 1.0f);
+      const float byThroughput = std::min(1.0f, maxComponent(throughput) / radianceScale);
+      // Never below the usual throughput roulette: where pass 1 is poor (few particles) its
+      // estimates would otherwise end paths that matter and weight the survivors by 10.
+      const float survival = std::max(adjoint, byThroughput);
       if (!(uRoulette < survival)) break;
       throughput /= survival;
     } else if (depth + 1 >= kRouletteStartDepth) {
