@@ -150,6 +150,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   if (job.options.alpha) settings.alpha = *job.options.alpha;
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
   if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;
+  settings.smoothGather = job.options.smoothShading;
   if (budget > 0) {
     const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     settings.timeBudgetSeconds = std::max(1e-3, budget - used);

@@ -279,7 +279,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --particles N               pass-1 particle budget (default 1,000,000 unless --time is given)
   --eps E                     refinement oracle threshold (default 5e-4)
   --min-area F                smallest element, as a fraction of the total area (default 1e-6)
-  --shading smooth|flat       first-pass image: corner interpolation or element values (default smooth)
+  --shading smooth|flat       first-pass image, and what final's gather rays read: corner interpolation
+                              or element values (default smooth)
   --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
   --alpha A                   final/guided: BSDF share of the gather mixture (default 0.5)
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)

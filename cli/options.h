@@ -36,7 +36,7 @@ struct RenderOptions {
   // Two-pass methods.
   Pass1Options pass1;
   std::filesystem::path pass1File;  // load this solution instead of computing pass 1
-  bool smoothShading = true;        // firstpass: --shading smooth|flat
+  bool smoothShading = true;        // firstpass and final's gather reads: --shading smooth|flat
   int previewEvery = 0;             // firstpass: write the image every K pass-1 iterations
   std::optional<float> alpha;           // final/guided: BSDF share of the gather mixture
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue

@@ -117,7 +117,9 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solutio
   const auto start = std::chrono::steady_clock::now();
   GatherMixture mixture = [&] {
     ScopedFlushToZero flush;
-    return GatherMixture(solution);
+    GatherMixture m(solution);
+    if (settings.mode == GatherMode::Final && settings.smoothGather) m.buildCornerValues();
+    return m;
   }();
   // Building the tables counts against the time budget: the render gets what is left.
   Pass2Settings remaining = settings;
@@ -173,7 +175,8 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
                            {"rays", std::to_string(result.raysTraced)},
                            {"alpha", std::to_string(settings.alpha)},
                            {"shortRayFactor", std::to_string(settings.shortRayFactor)},
-                           {"linkStandInSolidAngle", std::to_string(settings.linkStandInSolidAngle)}};
+                           {"linkStandInSolidAngle", std::to_string(settings.linkStandInSolidAngle)},
+                           {"smoothGather", settings.smoothGather && mixture.cornerValues() ? "1" : "0"}};
   if (result.nonFiniteSamples > 0)
     result.image.metadata.emplace_back("nonFiniteSamples", std::to_string(result.nonFiniteSamples));
   return result;

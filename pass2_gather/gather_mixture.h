@@ -153,6 +153,11 @@ class GatherMixture {
   // Reflected power (luminance, W) of an element's subtree or a cluster's members.
   double reflectedPower(ElementId id) const;
 
+  // Corner values of the solution for a smooth (interpolated) first-pass radiosity at gather
+  // hits (Pass2Settings::smoothGather); null until built.
+  void buildCornerValues() { corners_ = solution_->computeCornerValues(); }
+  const CornerValues* cornerValues() const { return corners_.empty() ? nullptr : &corners_; }
+
   size_t entryCount() const { return entries_.size(); }
   size_t bytesUsed() const;
 
@@ -178,6 +183,7 @@ class GatherMixture {
   std::vector<float> elementWeight_, clusterWeight_;  // total link weight per receiver
   std::vector<ElementId> elementUp_, clusterUp_;      // nearest strict ancestor with entries
   std::vector<MixtureEntry> entries_;
+  CornerValues corners_;
 };
 
 }  // namespace twopass

@@ -104,7 +104,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const float elementSize = leaf.valid() ? std::sqrt(solution_.sourceArea(leaf)) : 0.0f;
       if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
-        addLight(throughput * solution_.reflectedRadiosityOf(leaf) * kInvPi, false);
+        const CornerValues* corners = mixture_.cornerValues();
+        const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit->b1, hit->b2,
+                                                                           point.frontFace)
+                                      : solution_.reflectedRadiosityOf(leaf);
+        addLight(throughput * reflected * kInvPi, false);
         break;
       }
     }

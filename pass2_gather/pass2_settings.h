@@ -56,6 +56,14 @@ struct Pass2Settings {
   // rays it saves are few and the coarse links' light it spreads adds bias. It does not pay,
   // so it is off; the option stays so the measurement can be repeated on other scenes.
   float linkStandInSolidAngle = 0.0f;
+  // Final mode: a long gather ray reads the smooth (corner-interpolated, as the first-pass
+  // image's --shading smooth) reflected radiosity instead of the flat element value. The
+  // corner table is built with the gather tables (0.1 s on the repository kitchen, ~2 s on
+  // the 1M-triangle one). Kitchen, 160 x 90, relative MSE / mean bias against the reference:
+  // 1M-particle pass 1, 256 spp: flat 0.00322 / +0.75%, smooth 0.00305 / +0.59%; 60k
+  // particles (a short --time), 128 spp: flat 0.00675 / +0.86%, smooth 0.00536 / +0.26%.
+  // Office, 1M, 128 spp: 0.01897 both. It helps most where pass 1 is coarse.
+  bool smoothGather = true;
   GatherMode mode = GatherMode::Final;
 };
 

@@ -102,11 +102,16 @@ TEST(Pass2Final, MeanBiasOnTheCornellBoxIsUnderTwoPercent) {
   const RenderScene scene(pass1test::cornellBox(true));
   const Pass1Solution solution = pass2test::solve(scene, 1'000'000);
   const PathRenderResult reference = pass2test::renderPath(scene, kCornellCamera, 32, 32, 512, 7);
-  const Pass2RenderResult final =
-      pass2test::renderPass2(scene, solution, kCornellCamera, pass2test::pass2Settings(GatherMode::Final, 32, 32, 32));
-  const ImageComparison c = compareImages(final.image, reference.image);
-  std::printf("final against path: mean relative bias %+.4f, relative MSE %.5f\n", c.meanRelativeBias, c.relativeMse);
-  EXPECT_LT(std::fabs(c.meanRelativeBias), 0.02) << comparisonToText(c);
+  // Gather rays reading smooth (the default) and flat element values.
+  for (const bool smooth : {true, false}) {
+    Pass2Settings settings = pass2test::pass2Settings(GatherMode::Final, 32, 32, 32);
+    settings.smoothGather = smooth;
+    const Pass2RenderResult final = pass2test::renderPass2(scene, solution, kCornellCamera, settings);
+    const ImageComparison c = compareImages(final.image, reference.image);
+    std::printf("final (%s) against path: mean relative bias %+.4f, relative MSE %.5f\n", smooth ? "smooth" : "flat",
+                c.meanRelativeBias, c.relativeMse);
+    EXPECT_LT(std::fabs(c.meanRelativeBias), 0.02) << comparisonToText(c);
+  }
 }
 
 }  // namespace
