@@ -119,10 +119,13 @@ struct View {
   const Options& options;
 };
 
-Pass1Solution timedPass1(const View& view, double budget) {
+// As `twopass render --time B`: `budget` is pass 1's share, and the incremental phase may
+// run on to `incrementalBudget` (0.75 B there).
+Pass1Solution timedPass1(const View& view, double budget, double incrementalBudget = 0) {
   Pass1Settings settings;
   settings.seed = view.options.seed;
   settings.timeBudgetSeconds = budget;
+  settings.incrementalTimeBudgetSeconds = incrementalBudget;
   settings.particles = 0;  // the time decides, as `twopass render --time`
   return solvePass1(view.scene, settings);
 }
@@ -160,7 +163,7 @@ Measurement measure(const View& view, const std::string& method, double budget, 
     m.spp = settings.samplesPerPixel;
     image = renderFirstPassImage(view.scene, solution, view.camera, settings);
   } else {
-    const Pass1Solution solution = timedPass1(view, budget * view.options.pass1Share);
+    const Pass1Solution solution = timedPass1(view, budget * view.options.pass1Share, budget * 0.75);
     m.pass1 = solution.statistics.seconds;
     m.particles = solution.statistics.particles;
     Pass2Settings settings;

@@ -24,6 +24,10 @@ constexpr int kDefaultWidth = 640;
 constexpr int kDefaultPathSamples = 64;
 constexpr int kDefaultFirstPassSamples = 4;  // jitter and Fresnel choices only: no noise to average
 constexpr int kDefaultGatherSamples = 16;
+// Under --time, how much of the whole budget a pass 1 may take to finish its incremental
+// phase (past --pass1-share): a final image with most of the light unshot is 20% too dark
+// (the office at 2 s), one with fewer samples is only noisier.
+constexpr double kIncrementalShare = 0.75;
 
 std::filesystem::path defaultScene() {
   return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
@@ -88,9 +92,11 @@ MethodResult renderPath(const RenderJob& job) {
 }
 
 // Loads --pass1 FILE or computes pass 1 within `timeBudgetSeconds` (0: by particles).
-Pass1Solution obtainPass1(const RenderJob& job, double timeBudgetSeconds, const Pass1IterationCallback& onIteration) {
+Pass1Solution obtainPass1(const RenderJob& job, double timeBudgetSeconds, const Pass1IterationCallback& onIteration,
+                          double incrementalTimeBudgetSeconds = 0) {
   if (!job.options.pass1File.empty()) return loadSolution(job.options.pass1File, job.scene);
-  const Pass1Settings settings = makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed);
+  const Pass1Settings settings =
+      makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed, incrementalTimeBudgetSeconds);
   Pass1Solution solution = solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration);
   warnIfPass1Unfinished(solution, job.cancel.cancelled());
   return solution;
@@ -131,12 +137,14 @@ MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesy
 }
 
 // Pass 1 (or its file), then the per-pixel final gather. Under --time, pass 1 gets
-// --pass1-share of the budget and pass 2 whatever is left.
+// --pass1-share of the budget, and may run on to kIncrementalShare of it to finish its
+// incremental phase; pass 2 gets whatever is left.
 MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   const auto start = std::chrono::steady_clock::now();
   const double budget = job.options.timeBudgetSeconds;
   const bool computePass1 = job.options.pass1File.empty();
-  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * job.options.pass1TimeShare : 0, {});
+  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * job.options.pass1TimeShare : 0, {},
+                                             computePass1 ? budget * kIncrementalShare : 0);
   // Interrupted during pass 1: the rough image is all there is to show.
   if (job.cancel.cancelled())
     return {renderFirstPassImage(job.scene, solution, job.camera, firstPassSettings(job, true)),

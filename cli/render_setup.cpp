@@ -20,10 +20,12 @@ std::unique_ptr<tbb::global_control> limitThreads(int threads) {
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
 }
 
-Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed) {
+Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed,
+                                double incrementalTimeBudgetSeconds) {
   Pass1Settings settings;
   settings.seed = seed;
   settings.timeBudgetSeconds = timeBudgetSeconds;
+  settings.incrementalTimeBudgetSeconds = incrementalTimeBudgetSeconds;
   // A time budget alone decides when to stop; an explicit particle count is a second limit.
   settings.particles = options.particles.value_or(timeBudgetSeconds > 0 ? 0 : settings.particles);
   if (options.eps) settings.eps = *options.eps;

@@ -18,7 +18,10 @@ SceneDescription loadSceneWithWarnings(const std::filesystem::path& scene, bool 
 // Limits TBB to `threads` workers for the lifetime of the returned object (0: all cores).
 std::unique_ptr<tbb::global_control> limitThreads(int threads);
 
-Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed);
+// `incrementalTimeBudgetSeconds`: how far a time-bounded pass 1 may run on to finish its
+// incremental phase (Pass1Settings).
+Pass1Settings makePass1Settings(const Pass1Options& options, double timeBudgetSeconds, uint64_t seed,
+                                double incrementalTimeBudgetSeconds = 0);
 
 // Warns on stderr when pass 1 stopped (time budget or Ctrl-C) before its incremental phase
 // brought the unshot power under its threshold: the solution then lacks that light (the

@@ -10,6 +10,10 @@ struct Pass1Settings {
   // with none, the particle budget defaults to 1,000,000).
   uint64_t particles = 1'000'000;  // total particle budget over all iterations
   double timeBudgetSeconds = 0;    // wall-clock budget
+  // With a time budget: the incremental phase may go on past it, up to this wall-clock time
+  // from the start, so that a short budget still distributes the light instead of leaving
+  // most of it unshot (a first pass and a final image far too dark). 0: no extension.
+  double incrementalTimeBudgetSeconds = 0;
   // Regular (Jacobi) phase: stop when the estimated relative standard error of the
   // area-weighted mean radiosity falls below this.
   double convergence = 0;

@@ -346,7 +346,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   for (uint32_t iteration = 0; iteration < used.maxIterations; ++iteration) {
     if (cancel && cancel->cancelled()) break;
     // Stop when the next iteration (predicted to last as long as the previous) would overrun.
-    if (used.timeBudgetSeconds > 0 && elapsed() + lastIterationSeconds > used.timeBudgetSeconds) break;
+    const double limit = phase == Phase::Incremental
+                             ? std::max(used.timeBudgetSeconds, used.incrementalTimeBudgetSeconds)
+                             : used.timeBudgetSeconds;
+    if (used.timeBudgetSeconds > 0 && elapsed() + lastIterationSeconds > limit) break;
     const double iterationStart = elapsed();
     if (used.particles > 0 && stats.particles >= used.particles) break;
     if (phase == Phase::Regular && used.convergence > 0 && stats.relativeStandardError > 0 &&

@@ -242,5 +242,22 @@ TEST(Pass1Stopping, ExhaustedTimeBudgetReportsTheUnfinishedIncrementalPhase) {
   std::filesystem::remove(file);
 }
 
+// The same spent budget with room for the incremental phase (incrementalTimeBudgetSeconds,
+// as `twopass render --time` gives it): the light is distributed, then the regular phase,
+// bound by the spent budget, does not start.
+TEST(Pass1Stopping, IncrementalPhaseMayRunOnPastAShortBudget) {
+  RenderScene scene(furnace());
+  Pass1Settings settings;
+  settings.particles = 0;
+  settings.timeBudgetSeconds = 1e-9;
+  settings.incrementalTimeBudgetSeconds = 120;  // generous: the phase takes well under a second
+  settings.particlesPerIteration = 20'000;
+  const Pass1Solution s = solvePass1(scene, settings);
+  EXPECT_GT(s.statistics.iterations, 1u);
+  EXPECT_EQ(s.statistics.iterations, s.statistics.incrementalIterations);
+  EXPECT_LT(s.statistics.unshotFraction, settings.incrementalUnshotFraction);
+  EXPECT_LT(energyImbalance(s.statistics), 1e-6);
+}
+
 }  // namespace
 }  // namespace twopass
