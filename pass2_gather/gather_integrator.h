@@ -34,14 +34,15 @@ struct Pass2RenderResult {
 // Budgets, determinism and cancellation as renderPathTraced: samplesPerPixel, or with
 // timeBudgetSeconds > 0 whole passes while the next is predicted to fit (at least one);
 // bit-identical for any thread count; on cancellation (polled per tile) the partial image
-// with interrupted = true. The time budget covers the rendering; building the gather
-// tables comes on top. Throws InputError for invalid settings.
+// with interrupted = true. The time budget covers building the gather tables (and, with
+// smoothGather, the corner table) and the rendering. Throws InputError for invalid settings.
 Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solution& solution, const Camera& camera,
                                     const Pass2Settings& settings, const CancelToken& cancel,
                                     const ProgressCallback& progress);
 
-// The same with gather tables built beforehand (GatherMixture(solution), ~0.1-0.3 s on the
-// Cornell box): build them once to render several frames from one solution.
+// The same with gather tables built beforehand (GatherMixture(solution): milliseconds on the
+// repository's scenes, plus mixture.buildCornerValues() for smoothGather, without which gather
+// rays read flat element values): build them once to render several frames from one solution.
 class GatherMixture;
 Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixture& mixture, const Camera& camera,
                                     const Pass2Settings& settings, const CancelToken& cancel,
