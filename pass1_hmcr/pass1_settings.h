@@ -14,8 +14,15 @@ struct Pass1Settings {
   // from the start, so that a short budget still distributes the light instead of leaving
   // most of it unshot (a first pass and a final image far too dark). 0: no extension.
   double incrementalTimeBudgetSeconds = 0;
-  // Regular (Jacobi) phase: stop when the estimated relative standard error of the
-  // area-weighted mean radiosity falls below this.
+  // Regular (Jacobi) phase: stop when the estimated relative error falls below this. The
+  // estimate (Pass1Statistics::relativeStandardError) is the area-weighted mean deviation of
+  // each leaf's new iteration estimate from its running average, over the average, scaled by
+  // sqrt(new / total particles): an error per element, not of the mean radiosity. It is
+  // optimistic: successive Jacobi iterations shoot from the previous estimate, so their
+  // errors are correlated and errors frozen in earlier (incremental phase, refinement) do
+  // not average out. Measured on the furnace (rho 0.5) against the true leaf error: 0.0129
+  // against 0.0305 at 400k particles, 0.0063 against 0.030 at 1.6M (tests/pass1/
+  // stopping_test.cpp). Use it as a relative knob (0.04: 81k particles there, 0.01: 661k).
   double convergence = 0;
 
   // Refinement oracle, on (source, receiver) pairs as in hierarchical radiosity: from the

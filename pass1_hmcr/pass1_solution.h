@@ -30,7 +30,7 @@ struct Pass1Statistics {
   double escapedPower = 0;    // left the scene
   double unshotPower = 0;     // reflected power not yet shot when the incremental phase ended
   double unshotFraction = 0;  // of the emitted power, at the end
-  double relativeStandardError = 0;  // estimate after the regular phase (0 if none ran)
+  double relativeStandardError = 0;  // per-element error estimate, optimistic (Pass1Settings::convergence); 0 if no regular phase
   uint64_t linksMergedIntoParents = 0;
 };
 
