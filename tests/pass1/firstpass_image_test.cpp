@@ -86,15 +86,7 @@ TEST(Pass1FirstPassImage, SmoothShadingIsContinuousAcrossPatchEdgesOfAFlatWall) 
   const uint32_t white = addMaterial(d, pass1test::diffuse(Rgb(0.7f)));
   const uint32_t lamp = addMaterial(d, pass1test::diffuse(Rgb(0.0f), Rgb(20.0f)));
   constexpr int kCells = 4;
-  Vec3 grid[kCells + 1][kCells + 1];
-  RandomStream jitter(11, 0, 0);
-  for (int i = 0; i <= kCells; ++i)
-    for (int j = 0; j <= kCells; ++j) {
-      const Vec2 u = jitter.next2D();
-      const bool interior = i > 0 && i < kCells && j > 0 && j < kCells;
-      const float dx = interior ? (u.x - 0.5f) * 0.12f : 0.0f, dz = interior ? (u.y - 0.5f) * 0.12f : 0.0f;
-      grid[i][j] = {float(i) / kCells + dx, 0.0f, float(j) / kCells + dz};
-    }
+  const auto grid = pass1test::jitteredFloorGrid();
   struct Edge {
     Vec3 a, b;
   };

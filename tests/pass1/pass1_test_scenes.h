@@ -4,10 +4,12 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "pass1_hmcr/pass1_solution.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "scene/render_scene.h"
@@ -145,6 +147,22 @@ inline double worstPullError(const Pass1Solution& s) {
     worst = std::max(worst, std::fabs(double(sumComponents(mean - s.radiosity[e]))) / scale);
   }
   return worst;
+}
+
+// The vertices of a 4 x 4 grid over [0, 1]^2 on the floor plane y = 0 whose interior vertices
+// are jittered by up to +-0.06 (fixed seed): a floor of irregular triangles.
+inline std::array<std::array<Vec3, 5>, 5> jitteredFloorGrid() {
+  constexpr int kCells = 4;
+  std::array<std::array<Vec3, 5>, 5> grid;
+  RandomStream jitter(11, 0, 0);
+  for (int i = 0; i <= kCells; ++i)
+    for (int j = 0; j <= kCells; ++j) {
+      const Vec2 u = jitter.next2D();
+      const bool interior = i > 0 && i < kCells && j > 0 && j < kCells;
+      const float dx = interior ? (u.x - 0.5f) * 0.12f : 0.0f, dz = interior ? (u.y - 0.5f) * 0.12f : 0.0f;
+      grid[size_t(i)][size_t(j)] = {float(i) / kCells + dx, 0.0f, float(j) / kCells + dz};
+    }
+  return grid;
 }
 
 // solvePass1 on exactly `threads` worker threads (determinism tests).

@@ -181,15 +181,7 @@ SceneDescription jitteredFloorBesideSlabs() {
   SceneDescription d;
   const uint32_t white = addMaterial(d, pass1test::diffuse(Rgb(0.7f)));
   constexpr int kCells = 4;
-  Vec3 grid[kCells + 1][kCells + 1];
-  RandomStream jitter(11, 0, 0);
-  for (int i = 0; i <= kCells; ++i)
-    for (int j = 0; j <= kCells; ++j) {
-      const Vec2 u = jitter.next2D();
-      const bool interior = i > 0 && i < kCells && j > 0 && j < kCells;
-      grid[i][j] = {float(i) / kCells + (interior ? (u.x - 0.5f) * 0.12f : 0.0f), 0.0f,
-                    float(j) / kCells + (interior ? (u.y - 0.5f) * 0.12f : 0.0f)};
-    }
+  const auto grid = pass1test::jitteredFloorGrid();
   for (int i = 0; i < kCells; ++i)
     for (int j = 0; j < kCells; ++j) {
       addTriangle(d, grid[i][j], grid[i][j + 1], grid[i + 1][j + 1], white, "floor");

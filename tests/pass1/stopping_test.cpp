@@ -66,6 +66,14 @@ void expectSameSolution(const Pass1Solution& a, const Pass1Solution& b) {
   EXPECT_EQ(a.statistics.unshotFraction, b.statistics.unshotFraction);
 }
 
+// Saved and loaded again (as `name` in the build folder), the solution is the same.
+void expectRoundTrip(const Pass1Solution& s, const RenderScene& scene, const std::string& name) {
+  const auto file = std::filesystem::path(TWOPASS_BINARY_DIR) / name;
+  saveSolution(s, file);
+  expectSameSolution(s, loadSolution(file, scene));
+  std::filesystem::remove(file);
+}
+
 Pass1Settings convergenceSettings(double threshold, uint64_t seed = 1) {
   Pass1Settings settings;
   settings.particles = 0;  // only the convergence criterion (and the iteration cap) binds
@@ -159,10 +167,7 @@ TEST(Pass1Stopping, CancelFromTheIterationObserverStopsAfterThatIteration) {
   // emitted power is still to be shot.
   EXPECT_GT(s.statistics.unshotFraction, s.settings.incrementalUnshotFraction);
   EXPECT_NEAR(s.statistics.unshotFraction, 0.125, 0.02);
-  const auto file = std::filesystem::path(TWOPASS_BINARY_DIR) / "pass1_stopping_cancelled.p1";
-  saveSolution(s, file);
-  expectSameSolution(s, loadSolution(file, scene));
-  std::filesystem::remove(file);
+  expectRoundTrip(s, scene, "pass1_stopping_cancelled.p1");
 }
 
 // Cancelled from another thread while iterating: the progress report of iteration 2 wakes
@@ -236,10 +241,7 @@ TEST(Pass1Stopping, ExhaustedTimeBudgetReportsTheUnfinishedIncrementalPhase) {
   EXPECT_DOUBLE_EQ(s.statistics.unshotFraction, 1.0);
   EXPECT_GT(s.statistics.unshotFraction, s.settings.incrementalUnshotFraction);
   EXPECT_LT(energyImbalance(s.statistics), 1e-6);
-  const auto file = std::filesystem::path(TWOPASS_BINARY_DIR) / "pass1_stopping_no_time.p1";
-  saveSolution(s, file);
-  expectSameSolution(s, loadSolution(file, scene));
-  std::filesystem::remove(file);
+  expectRoundTrip(s, scene, "pass1_stopping_no_time.p1");
 }
 
 // The same spent budget with room for the incremental phase (incrementalTimeBudgetSeconds,
