@@ -4,11 +4,12 @@
 // one curve per method) and <name>-sheet.png (first pass | final | reference | error of final).
 //
 //   build-chart/speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]
-//       [--reference FILE | --reference-spp N] [--pass1-share 0.25] [--out DIR] [--name NAME]
+//       [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]
 //       [--methods firstpass,final,guided,path] [--seed N]
 //
 // Two-pass budgets cover pass 1 and pass 2 as `twopass render --time` splits them: pass 1
-// gets --pass1-share of the budget, pass 2 what is left (its gather tables on top); the
+// gets --pass1-share of the budget (default final 0.25, guided 0.1) and may run on to 0.75 of
+// it to finish its incremental phase, pass 2 what is left (gather tables included); the
 // first-pass method spends the whole budget on pass 1. The reference is cached in
 // bench/cache/<scene>-<camera>-<W>x<H>-<spp>spp.exr (git-ignored) unless --reference is given.
 #include <OpenImageIO/imagebuf.h>
@@ -52,7 +53,7 @@ struct Options {
   std::vector<double> budgets{1, 2, 4, 8, 16};
   fs::path reference;
   int referenceSpp = 2048;
-  double pass1Share = 0.25;
+  double pass1Share = 0;  // 0: as twopass render (final 0.25, guided 0.1)
   fs::path outDir = fs::path(TWOPASS_SOURCE_DIR) / "bench" / "charts";
   std::string name;
   uint64_t seed = 1;
@@ -98,7 +99,8 @@ Options parseOptions(int argc, char** argv) {
     else options.scene = arg;
   }
   if (options.scene.empty()) throw InputError("usage: speed_accuracy SCENE [options] (see the file's header)");
-  if (options.pass1Share <= 0 || options.pass1Share >= 1) throw InputError("--pass1-share must be in (0, 1)");
+  if (options.pass1Share < 0 || options.pass1Share >= 1) throw InputError("--pass1-share must be in (0, 1)");
+  // (0 is the unset default: each method's own share.)
   if (options.name.empty()) options.name = options.scene.stem().string();
   return options;
 }
@@ -163,7 +165,8 @@ Measurement measure(const View& view, const std::string& method, double budget, 
     m.spp = settings.samplesPerPixel;
     image = renderFirstPassImage(view.scene, solution, view.camera, settings);
   } else {
-    const Pass1Solution solution = timedPass1(view, budget * view.options.pass1Share, budget * 0.75);
+    const double share = view.options.pass1Share > 0 ? view.options.pass1Share : method == "guided" ? 0.1 : 0.25;
+    const Pass1Solution solution = timedPass1(view, budget * share, budget * 0.75);
     m.pass1 = solution.statistics.seconds;
     m.particles = solution.statistics.particles;
     Pass2Settings settings;

@@ -28,6 +28,11 @@ constexpr int kDefaultGatherSamples = 16;
 // phase (past --pass1-share): a final image with most of the light unshot is 20% too dark
 // (the office at 2 s), one with fewer samples is only noisier.
 constexpr double kIncrementalShare = 0.75;
+// Default pass-1 shares of --time. Measured on the kitchen (bench/SPEED_ACCURACY.md), path /
+// method relative MSE at 4 and 16 s: final 0.25: 9.7x, 3.5x, 0.5: 7.8x, 3.0x; guided 0.25:
+// 0.77x, 0.70x, 0.1: 0.98x, 0.98x (a larger pass 1 makes every guided sample dearer: more
+// links to sum, and guided does not read pass 1's values, only its sampling hints).
+constexpr double kFinalPass1Share = 0.25, kGuidedPass1Share = 0.1;
 
 std::filesystem::path defaultScene() {
   return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
@@ -143,7 +148,9 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   const auto start = std::chrono::steady_clock::now();
   const double budget = job.options.timeBudgetSeconds;
   const bool computePass1 = job.options.pass1File.empty();
-  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * job.options.pass1TimeShare : 0, {},
+  const double share =
+      job.options.pass1TimeShare.value_or(mode == GatherMode::Guided ? kGuidedPass1Share : kFinalPass1Share);
+  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * share : 0, {},
                                              computePass1 ? budget * kIncrementalShare : 0);
   // Interrupted during pass 1: the rough image is all there is to show.
   if (job.cancel.cancelled())

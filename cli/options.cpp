@@ -286,7 +286,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
   --link-standin SR           final: link sources smaller than SR steradians stand in for their light
                               without gather rays (default 0: off, see pass2_settings.h)
-  --pass1-share S             final/guided under --time: pass 1's share of the budget (default 0.25)
+  --pass1-share S             final/guided under --time: pass 1's share of the budget (default final 0.25,
+                              guided 0.1)
 
 exit codes: 0 success, 1 bad input, 2 system error, 3 interrupted
 )";

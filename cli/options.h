@@ -41,7 +41,8 @@ struct RenderOptions {
   std::optional<float> alpha;           // final/guided: BSDF share of the gather mixture
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
   std::optional<float> linkStandIn;     // final: solid angle (sr) below which link sources stand in
-  double pass1TimeShare = 0.25;         // final/guided under --time: pass 1's share of the budget
+  // final/guided under --time: pass 1's share of the budget (unset: the method's default).
+  std::optional<double> pass1TimeShare;
 };
 
 // `twopass pass1 SCENE -o FILE`: compute and save the view-independent solution.
