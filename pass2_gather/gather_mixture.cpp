@@ -10,10 +10,6 @@ namespace {
 // Reflected shares below this are float rounding of B - E (a float holds ~7 digits).
 constexpr float kNegligibleShare = 1e-5f;
 
-bool isBackSide(const Pass1Solution& s, ElementId id) {
-  return id.valid() && id.kind() == ElementKind::Surface && s.hierarchy.elements()[id.index()].backSide;
-}
-
 }  // namespace
 
 GatherMixture::GatherMixture(const Pass1Solution& solution) : solution_(&solution) {
@@ -280,9 +276,8 @@ std::span<const MixtureEntry> GatherMixture::entriesOf(ElementId receiver) const
 void GatherMixture::sourcesAt(ElementId leaf, GatherSources& out) const {
   out.count = 0;
   if (!leaf.valid() || leaf.kind() != ElementKind::Surface || leaf.index() >= elementWeight_.size()) return;
-  const bool back = isBackSide(*solution_, leaf);
   double total = 0;
-  (void)back;  // the skip pointers already stop back sides at their root
+  // The skip pointers already stop back sides at their root (clusters hold front sides only).
   const float leafWeight = elementWeight_[leaf.index()];
   ElementId id = leafWeight > 0 ? leaf : elementUp_[leaf.index()];
   for (; id.valid() && out.count < GatherSources::kMaxReceivers;
