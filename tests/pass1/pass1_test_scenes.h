@@ -34,20 +34,23 @@ inline double formFactorOpposed(double a, double b, double c) {
           Y * std::sqrt(1 + x2) * std::atan(Y / std::sqrt(1 + x2)) - X * std::atan(X) - Y * std::atan(Y));
 }
 
+// The patches of an object's triangles, each once, in first-seen order.
+inline std::vector<uint32_t> patchesOf(const Pass1Solution& s, const SceneDescription& d, size_t object) {
+  const SceneObject& o = d.objects[object];
+  std::vector<uint32_t> patches;
+  for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) {
+    const uint32_t p = s.hierarchy.patchOfTriangle(t);
+    if (std::find(patches.begin(), patches.end(), p) == patches.end()) patches.push_back(p);
+  }
+  return patches;
+}
+
 // Power (sum of RGB) the front side of an object's patches received in the solution:
 // sum over its patch roots of area x irradiance (the roots hold area averages).
 inline double receivedPower(const Pass1Solution& s, const SceneDescription& d, size_t object) {
   double total = 0;
-  const SceneObject& o = d.objects[object];
-  std::vector<uint32_t> seen;
-  for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) {
-    const uint32_t p = s.hierarchy.patchOfTriangle(t);
-    bool duplicate = false;
-    for (uint32_t q : seen) duplicate |= q == p;
-    if (duplicate) continue;
-    seen.push_back(p);
+  for (const uint32_t p : patchesOf(s, d, object))
     total += double(s.hierarchy.patches()[p].area) * sumComponents(s.irradiance[p]);
-  }
   return total;
 }
 
@@ -55,14 +58,7 @@ inline double receivedPower(const Pass1Solution& s, const SceneDescription& d, s
 inline Rgb meanRadiosity(const Pass1Solution& s, const SceneDescription& d, size_t object) {
   Rgb sum{0.0f};
   double area = 0;
-  const SceneObject& o = d.objects[object];
-  std::vector<uint32_t> seen;
-  for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) {
-    const uint32_t p = s.hierarchy.patchOfTriangle(t);
-    bool duplicate = false;
-    for (uint32_t q : seen) duplicate |= q == p;
-    if (duplicate) continue;
-    seen.push_back(p);
+  for (const uint32_t p : patchesOf(s, d, object)) {
     sum += s.radiosity[p] * s.hierarchy.patches()[p].area;
     area += s.hierarchy.patches()[p].area;
   }
