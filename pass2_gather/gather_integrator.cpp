@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/flush_to_zero.h"
 #include "core/progressive_tiles.h"
+#include "image/sample_accumulator.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/gather_tracer.h"
 #include "scene/camera_rays.h"
@@ -17,18 +18,6 @@
 namespace twopass {
 
 namespace {
-
-// Per-pixel sums in double, added in sample order: a pixel's value does not depend on how
-// samples were split into passes or tiles.
-struct Accumulator {
-  static constexpr int kRgbLayers = 6;  // radiance, direct, indirect, firstpass, albedo, normal
-  std::vector<double> rgb, depth;
-  std::vector<uint32_t> samples, depthSamples;
-  explicit Accumulator(size_t pixels)
-      : rgb(size_t(kRgbLayers) * 3 * pixels), depth(pixels), samples(pixels), depthSamples(pixels) {}
-  double* at(size_t pixel) { return &rgb[size_t(kRgbLayers) * 3 * pixel]; }
-  const double* at(size_t pixel) const { return &rgb[size_t(kRgbLayers) * 3 * pixel]; }
-};
 
 void validate(const Pass2Settings& s) {
   if (s.width <= 0 || s.height <= 0)
@@ -50,11 +39,10 @@ void validate(const Pass2Settings& s) {
 }
 
 void renderTile(const GatherTracer& tracer, const PixelTile& tile, int width, uint32_t firstSample, uint32_t endSample,
-                Accumulator& acc, uint64_t& rays, uint64_t& nonFinite) {
+                SampleAccumulator& acc, uint64_t& rays, uint64_t& nonFinite) {
   for (int y = tile.y0; y < tile.y1; ++y)
     for (int x = tile.x0; x < tile.x1; ++x) {
       const size_t p = size_t(y) * size_t(width) + size_t(x);
-      double* sums = acc.at(p);
       for (uint32_t s = firstSample; s < endSample; ++s) {
         GatherSample g = tracer.trace(x, y, s);
         rays += g.rays;
@@ -64,48 +52,11 @@ void renderTile(const GatherTracer& tracer, const PixelTile& tile, int width, ui
           g.radiance = g.direct = g.indirect = Rgb(0.0f);
           ++nonFinite;
         }
-        const Vec3 values[Accumulator::kRgbLayers] = {g.radiance, g.direct, g.indirect, g.firstPass, g.albedo, g.normal};
-        for (int l = 0; l < Accumulator::kRgbLayers; ++l)
-          for (int c = 0; c < 3; ++c) sums[3 * l + c] += values[l][c];
-        if (g.hitSomething) {
-          acc.depth[p] += g.depth;
-          acc.depthSamples[p] += 1;
-        }
+        const Rgb layers[] = {g.direct, g.indirect, g.firstPass, g.albedo};
+        acc.add(p, g.radiance, layers, g.normal, g.hitSomething, g.depth);
       }
-      acc.samples[p] = endSample;
+      acc.setSampleCount(p, endSample);
     }
-}
-
-RenderedImage resolve(const Accumulator& acc, const Pass2Settings& settings) {
-  const size_t pixels = size_t(settings.width) * size_t(settings.height);
-  RenderedImage image;
-  image.width = settings.width;
-  image.height = settings.height;
-  ImageLayer beauty{"", {"R", "G", "B", "A"}, std::vector<float>(4 * pixels)};
-  ImageLayer rgbLayers[4] = {{"direct", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
-                             {"indirect", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
-                             {"firstpass", {"R", "G", "B"}, std::vector<float>(3 * pixels)},
-                             {"albedo", {"R", "G", "B"}, std::vector<float>(3 * pixels)}};
-  ImageLayer normal{"N", {"X", "Y", "Z"}, std::vector<float>(3 * pixels)};
-  ImageLayer depth{"Z", {"Z"}, std::vector<float>(pixels)};
-  for (size_t p = 0; p < pixels; ++p) {
-    const double n = acc.samples[p];
-    const double inv = n > 0 ? 1.0 / n : 0.0;
-    const double* sums = acc.at(p);
-    for (int c = 0; c < 3; ++c) {
-      beauty.pixels[4 * p + c] = float(sums[c] * inv);
-      for (int l = 0; l < 4; ++l) rgbLayers[l].pixels[3 * p + c] = float(sums[3 * (l + 1) + c] * inv);
-    }
-    beauty.pixels[4 * p + 3] = n > 0 ? 1.0f : 0.0f;
-    const double* nsum = sums + 15;
-    const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
-    if (len > 0)
-      for (int c = 0; c < 3; ++c) normal.pixels[3 * p + c] = float(nsum[c] / len);
-    depth.pixels[p] = acc.depthSamples[p] > 0 ? float(acc.depth[p] / acc.depthSamples[p]) : kInfinity;
-  }
-  image.layers = {std::move(beauty),       std::move(rgbLayers[0]), std::move(rgbLayers[1]), std::move(rgbLayers[2]),
-                  std::move(rgbLayers[3]), std::move(normal),       std::move(depth)};
-  return image;
 }
 
 }  // namespace
@@ -147,7 +98,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
   const LightSampler lights(scene);
   const GatherTracer tracer(scene, lights, mixture, pinhole, settings);
 
-  Accumulator acc(size_t(settings.width) * size_t(settings.height));
+  SampleAccumulator acc(settings.width, settings.height, {"direct", "indirect", "firstpass", "albedo"});
   ProgressiveBudget budget;
   budget.width = settings.width;
   budget.height = settings.height;
@@ -161,7 +112,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
       });
 
   Pass2RenderResult result;
-  result.image = resolve(acc, settings);
+  result.image = acc.resolve();
   result.samplesPerPixel = int(outcome.samplesPerPixel);
   result.seconds = elapsed();
   result.interrupted = outcome.interrupted;
