@@ -2,6 +2,7 @@
 // Local frames have the normal along +z.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/math.h"
@@ -45,6 +46,12 @@ inline Vec3 sampleUniformSphere(Vec2 u) { return directionFromCosine(1.0f - 2.0f
 inline float powerHeuristic(float pdfThis, float pdfOther) {
   const float a = pdfThis * pdfThis, b = pdfOther * pdfOther;
   return a > 0.0f ? a / (a + b) : 0.0f;
+}
+
+// Russian roulette by throughput, the eta^2 factors of refraction taken out (radiance inside
+// glass is compressed, not lost, and is scaled back on the way out): survival probability.
+inline float throughputSurvival(Vec3 throughput, float radianceScale) {
+  return std::min(1.0f, maxComponent(throughput) / radianceScale);
 }
 
 }  // namespace twopass

@@ -228,15 +228,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // adjoint-driven roulette of Vorba and Krivanek (2016) with pass 1 as the adjoint:
       // paths that matter survive, paths that cannot change the pixel end early.
       const float adjoint = std::clamp(expectedContribution / (kRouletteWindow * pixelEstimate), kMinimumSurvival, 1.0f);
-      const float byThroughput = std::min(1.0f, maxComponent(throughput) / radianceScale);
+      const float byThroughput = throughputSurvival(throughput, radianceScale);
       // Never below the usual throughput roulette: where pass 1 is poor (few particles) its
       // estimates would otherwise end paths that matter and weight the survivors by 10.
       const float survival = std::max(adjoint, byThroughput);
       if (!(uRoulette < survival)) break;
       throughput /= survival;
     } else if (depth + 1 >= kRouletteStartDepth) {
-      // Survival by throughput without the eta^2 factors (as the path tracer).
-      const float survival = std::min(1.0f, maxComponent(throughput) / radianceScale);
+      const float survival = throughputSurvival(throughput, radianceScale);
       if (!(uRoulette < survival)) break;
       throughput /= survival;
     }

@@ -96,9 +96,7 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
 
     const float uRoulette = sampler.nextUnstratified1D();
     if (depth + 1 >= kRouletteStartDepth) {
-      // Survival by throughput without the eta^2 factors: radiance inside glass is
-      // compressed, not lost, and will be scaled back on the way out.
-      const float survival = std::min(1.0f, maxComponent(throughput) / radianceScale);
+      const float survival = throughputSurvival(throughput, radianceScale);
       if (!(uRoulette < survival)) break;
       throughput /= survival;
     }
