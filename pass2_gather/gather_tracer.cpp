@@ -37,6 +37,59 @@ float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, Eleme
   return share * bsdfPdf + (1.0f - share) * link;
 }
 
+Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const {
+  if (!target.valid() || !solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse)
+    return Rgb(0.0f);
+  const CornerValues* corners = mixture_.cornerValues();
+  const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit.b1, hit.b2,
+                                                                     point.frontFace)
+                                : solution_.reflectedRadiosityOf(target);
+  return reflected * kInvPi;
+}
+
+bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec3 wo, const GatherSources& sources,
+                                float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step,
+                                uint32_t* rays) const {
+  const Vec3 origin = scene_.spawnRayOrigin(point, wo);
+  const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
+  Vec3 direction, target;
+  ElementId targetLeaf;
+  const bool linkSample = !(uTechnique < share);
+  if (!linkSample) {
+    const std::optional<BsdfSample> s = bsdf.sample(wo, 0.0f, uDirection, TransportMode::Radiance);
+    if (!s) return false;
+    direction = s->direction;
+  } else {
+    const MixtureEntry& chosen = mixture_.pick(sources, (uTechnique - share) / (1.0f - share));
+    if (!mixture_.samplePoint(chosen.source, uSourceChoice, uDirection, &target, &targetLeaf)) return false;
+    const Vec3 toTarget = target - origin;
+    const float d = length(toTarget);
+    if (!(d > 0.0f)) return false;
+    direction = toTarget / d;
+  }
+  const Rgb f = bsdf.evaluate(wo, direction);
+  if (isBlack(f)) return false;  // below the surface: zero contribution
+  step->next = Ray{scene_.spawnRayOrigin(point, direction), direction};
+  ++*rays;
+  const std::optional<Hit> hit = scene_.intersect(step->next);
+  if (!hit) return false;  // no environment light
+  step->hit = *hit;
+  step->point = scene_.surfacePoint(step->next, *hit);
+  // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
+  step->target = mixture_.targetAt(step->point.triangle, hit->b1, hit->b2, step->point.frontFace);
+  if (linkSample) {
+    // The link sample is the point `target` in `targetLeaf`: if anything else is hit
+    // first, the sample is a hidden point and contributes nothing (gather_mixture.h).
+    const float expected = length(target - step->next.origin);
+    if (!(std::fabs(hit->t - expected) <= 1e-3f * expected + 1e-6f) || !(step->target == targetLeaf)) return false;
+  }
+  step->pdf = gatherPdf(sources, bsdf.pdf(wo, direction), step->target, hit->t,
+                        std::fabs(dot(step->point.geometricNormal, direction)));
+  if (!(step->pdf > 0.0f) || !std::isfinite(step->pdf)) return false;
+  step->weight = f / step->pdf;
+  return true;
+}
+
 GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
@@ -54,6 +107,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   Rgb albedoTint(1.0f);
   int diffuseVertices = 0;         // gathering points passed so far
   float distanceSinceDiffuse = 0;  // along the path since the last gathering point
+  auto onDiffusePatch = [&](ElementId target) {
+    return target.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse;
+  };
   auto addLight = [&](Rgb value, bool direct) {
     out.radiance += value;
     (direct ? out.direct : out.indirect) += value;
@@ -64,10 +120,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   bool reflectedStoodIn = false;
   float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
+  ElementId knownTarget;              // and its targetAt (the leaf, on a diffuse surface)
   for (int depth = 0; hit; ++depth) {
     float expectedContribution = -1;  // >= 0: guided roulette applies at this step
     const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
-    known.reset();
     const Material& material = scene_.description().materials[point.material];
     const Vec3 wo = -normalize(ray.direction);
     distanceSinceDiffuse += hit->t * length(ray.direction);
@@ -94,7 +150,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     const Rgb baseColor = scene_.baseColor(point);
     const Bsdf bsdf(material.kind, baseColor, material.ior, point.shadingNormal, point.geometricNormal);
     const bool diffuse = !bsdf.isSpecular();
-    const ElementId leaf = diffuse ? solution_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace) : ElementId{};
+    // A target on a diffuse patch is the leafAt of the point (mirror / glass targets are not).
+    const ElementId leaf = !diffuse ? ElementId{}
+                           : known ? (onDiffusePatch(knownTarget) ? knownTarget : ElementId{})
+                                   : solution_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
+    known.reset();
     if (diffuse && diffuseVertices == 0) {
       out.albedo = albedoTint * baseColor;
       out.firstPass = throughput * solution_.radiosityOf(leaf) * kInvPi;
@@ -104,11 +164,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const float elementSize = leaf.valid() ? std::sqrt(solution_.sourceArea(leaf)) : 0.0f;
       if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
-        const CornerValues* corners = mixture_.cornerValues();
-        const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit->b1, hit->b2,
-                                                                           point.frontFace)
-                                      : solution_.reflectedRadiosityOf(leaf);
-        addLight(throughput * reflected * kInvPi, false);
+        addLight(throughput * firstPassRadianceAt(point, *hit, leaf), false);
         break;
       }
     }
@@ -159,45 +215,18 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       }
 
       // The gather direction: one sample of the mixture.
-      const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
-      const MixtureEntry* chosen = nullptr;
-      Vec3 direction, target;
-      ElementId targetLeaf;
-      if (uChoices.y < share) {
-        const std::optional<BsdfSample> s = bsdf.sample(wo, 0.0f, uDirection, TransportMode::Radiance);
-        if (!s) break;
-        direction = s->direction;
-      } else {
-        chosen = &mixture_.pick(sources, (uChoices.y - share) / (1.0f - share));
-        if (!mixture_.samplePoint(chosen->source, uSourceChoice, uDirection, &target, &targetLeaf)) break;
-        const Vec3 toTarget = target - origin;
-        const float d = length(toTarget);
-        if (!(d > 0.0f)) break;
-        direction = toTarget / d;
-      }
-      const Rgb f = bsdf.evaluate(wo, direction);
-      if (isBlack(f)) break;  // below the surface: zero contribution
-      const Ray next{scene_.spawnRayOrigin(point, direction), direction};
-      ++out.rays;
-      const std::optional<Hit> nextHit = scene_.intersect(next);
-      if (!nextHit) break;  // no environment light
-      const SurfacePoint nextPoint = scene_.surfacePoint(next, *nextHit);
-      // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
-      const ElementId nextLeaf = mixture_.targetAt(nextPoint.triangle, nextHit->b1, nextHit->b2, nextPoint.frontFace);
-      if (chosen) {
-        // The link sample is the point `target` in `targetLeaf`: if anything else is hit
-        // first, the sample is a hidden point and contributes nothing (gather_mixture.h).
-        const float expected = length(target - next.origin);
-        if (!(std::fabs(nextHit->t - expected) <= 1e-3f * expected + 1e-6f) || !(nextLeaf == targetLeaf)) break;
-      }
+      GatherStep step;
+      if (!sampleGather(point, bsdf, wo, sources, uChoices.y, uSourceChoice, uDirection, &step, &out.rays)) break;
+      const Ray& next = step.next;
+      const std::optional<Hit> nextHit = step.hit;
+      const SurfacePoint& nextPoint = step.point;
+      const ElementId nextLeaf = step.target;
       reflectedStoodIn = standInsHere && mixture_.inStandIn(standIns, nextLeaf);
-      const float pdf = gatherPdf(sources, bsdf.pdf(wo, direction), nextLeaf, nextHit->t,
-                                  std::fabs(dot(nextPoint.geometricNormal, direction)));
-      if (!(pdf > 0.0f) || !std::isfinite(pdf)) break;
-      throughput *= f / pdf;
+      const float pdf = step.pdf;
+      throughput *= step.weight;
       // Pass-1 roulette where the path goes on from a diffuse hit: always in guided mode, and
       // in final mode after short rays (a long one just reads the element: nothing to save).
-      if (nextLeaf.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[nextLeaf.index()].patch].diffuse &&
+      if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
            nextHit->t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
         expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
@@ -209,6 +238,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       ray = next;
       hit = nextHit;
       known = nextPoint;
+      knownTarget = nextLeaf;
     } else {
       const std::optional<BsdfSample> s = bsdf.sample(wo, uChoices.y, uDirection, TransportMode::Radiance);
       if (!s) break;

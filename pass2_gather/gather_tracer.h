@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include "core/math.h"
+#include "materials/bsdf.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/camera_rays.h"
@@ -66,6 +67,24 @@ class GatherTracer {
                   float absCosHit) const;
 
  private:
+  // Pass 1's reflected radiance B_r / pi at a gather ray's hit: smooth or flat as final
+  // reads it; zero off diffuse surfaces (mirror, glass) and outside the hierarchy.
+  Rgb firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const;
+  // One gather direction of the mixture at `point`: BSDF sampling with the mixture's BSDF
+  // share, else towards a link sample point. Returns false for a zero-valued sample. On
+  // success `next` / `nextHit` / `nextPoint` / `nextTarget` describe the first hit and `weight`
+  // is f / pdf (mixture pdf); a link sample whose point is hidden is a zero-valued sample.
+  struct GatherStep {
+    Ray next;
+    Hit hit;
+    SurfacePoint point;
+    ElementId target;
+    Rgb weight{0.0f};
+    float pdf = 0;
+  };
+  bool sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec3 wo, const GatherSources& sources,
+                    float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step, uint32_t* rays) const;
+
   const RenderScene& scene_;
   const LightSampler& lights_;
   const GatherMixture& mixture_;
