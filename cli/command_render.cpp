@@ -163,6 +163,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   settings.seed = job.options.seed;
   settings.maxDepth = job.options.maxDepth;
   if (job.options.alpha) settings.alpha = *job.options.alpha;
+  if (job.options.mirrorLight) settings.mirrorLight = *job.options.mirrorLight;
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
   if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;
   settings.smoothGather = job.options.smoothShading;

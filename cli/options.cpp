@@ -148,6 +148,11 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       options.alpha = float(parseReal(arg, cursor.value(arg), 1e-3, 1.0));
     } else if (arg == "--link-standin") {
       options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
+    } else if (arg == "--mirror-light") {
+      const std::string value = cursor.value(arg);
+      if (value != "on" && value != "off")
+        throw InputError("option --mirror-light: expected on or off, got '" + value + "'");
+      options.mirrorLight = value == "on";
     } else if (arg == "--short-ray") {
       options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
     } else if (arg == "--pass1-share") {
@@ -168,8 +173,9 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
                      "(--method final, guided or firstpass)");
   if (options.previewEvery > 0 && options.method != "firstpass")
     throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
-  if ((options.alpha || options.shortRayFactor) && options.method != "final" && options.method != "guided")
-    throw InputError("options --alpha and --short-ray need --method final or guided");
+  if ((options.alpha || options.shortRayFactor || options.mirrorLight) && options.method != "final" &&
+      options.method != "guided")
+    throw InputError("options --alpha, --short-ray and --mirror-light need --method final or guided");
   if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
   if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
                                      options.pass1.minAreaFraction))
@@ -284,6 +290,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
   --alpha A                   final/guided: BSDF share of the gather mixture (default 0.5)
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
+  --mirror-light on|off       final/guided: next-event estimation through the planar mirrors the links name
+                              (default on, see pass2_gather/mirror_light.h)
   --link-standin SR           final: link sources smaller than SR steradians stand in for their light
                               without gather rays (default 0: off, see pass2_settings.h)
   --pass1-share S             final/guided under --time: pass 1's share of the budget (default final 0.25,

@@ -100,6 +100,9 @@ class GatherMixture {
 
   // The entries of one receiver (element or cluster), sorted by source id.
   std::span<const MixtureEntry> entriesOf(ElementId receiver) const;
+  std::span<const MixtureEntry> entriesOf(const GatherSources::Receiver& receiver) const {
+    return {entries_.data() + receiver.first, receiver.count};
+  }
 
   // The BSDF share of the mixture actually used: alpha, or 1 without links.
   static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }

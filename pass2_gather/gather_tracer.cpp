@@ -11,7 +11,7 @@ namespace twopass {
 GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
                            const PinholeCamera& camera, const Pass2Settings& settings)
     : scene_(scene), lights_(lights), mixture_(mixture), solution_(mixture.solution()), camera_(camera),
-      settings_(settings) {}
+      settings_(settings), mirrorLight_(scene, lights, mixture) {}
 
 namespace {
 
@@ -90,6 +90,24 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
   return true;
 }
 
+Rgb GatherTracer::lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
+                                     const MirrorChoice& mirrors, PixelSampler& sampler, uint32_t* rays) const {
+  // Drawn only where mirrors are in play, so images of scenes without them do not change.
+  const float uMirror = sampler.nextUnstratified1D(), uLight = sampler.nextUnstratified1D();
+  const Vec2 uPoint{sampler.nextUnstratified1D(), sampler.nextUnstratified1D()};
+  const std::optional<MirrorLightSample> s = mirrorLight_.propose(mirrors, origin, uMirror, uLight, uPoint);
+  if (!s) return Rgb(0.0f);
+  const Rgb f = bsdf.evaluate(wo, s->direction);
+  if (isBlack(f)) return Rgb(0.0f);
+  const Rgb reflectance = mirrorLight_.reflectanceIfVisible(*s, origin, rays);
+  if (isBlack(reflectance)) return Rgb(0.0f);
+  // The gather reaches the same path with a ray whose first hit is the mirror patch's root.
+  const Vec3 mirrorNormal = solution_.hierarchy.patches()[s->patch].normal;
+  const float gather = gatherPdf(sources, bsdf.pdf(wo, s->direction), ElementId::make(ElementKind::Surface, s->patch),
+                                 s->mirrorDistance, std::fabs(dot(mirrorNormal, s->direction)));
+  return f * reflectance * s->light.radiance * (powerHeuristic(s->pdf, gather) / s->pdf);
+}
+
 GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
@@ -121,6 +139,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
   ElementId knownTarget;              // and its targetAt (the leaf, on a diffuse surface)
+  MirrorChoice mirrors;               // the mirrors of the last gathering point's links
+  int specularSinceDiffuse = 0;       // specular vertices since the last gathering point
+  uint32_t mirrorOnPath = kNoIndex;   // its planar mirror patch, if there was exactly one
   for (int depth = 0; hit; ++depth) {
     float expectedContribution = -1;  // >= 0: guided roulette applies at this step
     const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
@@ -137,9 +158,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const Rgb emitted = lights_.emittedRadiance(point.triangle, wo);
       if (!isBlack(emitted)) {
         // After a gather NEE could have produced this point too: MIS against the mixture.
-        const float weight =
-            afterSpecular ? 1.0f
-                          : powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
+        float weight = 1.0f;
+        if (!afterSpecular) {
+          weight = powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
+        } else if (diffuseVertices > 0 && specularSinceDiffuse == 1 && mirrorOnPath != kNoIndex) {
+          // One planar mirror since the gathering point: the mirror light could have found it.
+          weight = powerHeuristic(previousPdf, mirrorLight_.pdf(mirrors, mirrorOnPath, previousPosition,
+                                                                point.triangle, point.position));
+        }
         addLight(throughput * emitted * weight, diffuseVertices <= 1);
       }
     }
@@ -214,6 +240,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         }
       }
 
+      mirrors.count = 0;
+      if (settings_.mirrorLight && lights_.lightCount() > 0) {
+        mirrorLight_.choicesAt(sources, settings_.mirrorLightMinShare, mirrors);
+        if (mirrors.count > 0)
+          addLight(throughput * lightThroughMirror(bsdf, wo, origin, sources, mirrors, sampler, &out.rays),
+                   diffuseVertices == 0);
+      }
+
       // The gather direction: one sample of the mixture.
       GatherStep step;
       if (!sampleGather(point, bsdf, wo, sources, uChoices.y, uSourceChoice, uDirection, &step, &out.rays)) break;
@@ -234,6 +268,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       previousPdf = pdf;
       previousPosition = next.origin;
       distanceSinceDiffuse = 0;
+      specularSinceDiffuse = 0;
+      mirrorOnPath = kNoIndex;
       ++diffuseVertices;
       ray = next;
       hit = nextHit;
@@ -242,6 +278,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     } else {
       const std::optional<BsdfSample> s = bsdf.sample(wo, uChoices.y, uDirection, TransportMode::Radiance);
       if (!s) break;
+      if (diffuseVertices > 0 && ++specularSinceDiffuse == 1) mirrorOnPath = mirrorLight_.planarMirrorPatch(point);
+      else mirrorOnPath = kNoIndex;
       throughput *= s->weight;
       radianceScale *= s->radianceScale;
       if (diffuseVertices == 0) albedoTint *= s->weight / s->radianceScale;

@@ -17,12 +17,15 @@
 #include "core/math.h"
 #include "materials/bsdf.h"
 #include "pass2_gather/gather_mixture.h"
+#include "pass2_gather/mirror_light.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
+
+class PixelSampler;
 
 struct GatherSample {
   Rgb radiance{0.0f};
@@ -74,6 +77,10 @@ class GatherTracer {
   // share, else towards a link sample point. Returns false for a zero-valued sample. On
   // success `next` / `nextHit` / `nextPoint` / `nextTarget` describe the first hit and `weight`
   // is f / pdf (mixture pdf); a link sample whose point is hidden is a zero-valued sample.
+  // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against
+  // the gather: f x reflectance x L x weight / pdf, to be multiplied by the throughput.
+  Rgb lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
+                         const MirrorChoice& mirrors, PixelSampler& sampler, uint32_t* rays) const;
   struct GatherStep {
     Ray next;
     Hit hit;
@@ -91,6 +98,7 @@ class GatherTracer {
   const Pass1Solution& solution_;
   const PinholeCamera& camera_;
   Pass2Settings settings_;
+  MirrorLight mirrorLight_;
 };
 
 }  // namespace twopass

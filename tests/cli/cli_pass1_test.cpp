@@ -51,6 +51,8 @@ TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
   EXPECT_EQ(runTwopass("render tiny.gltf --pass1 x.tp1 -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method firstpass --particles 10 -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method firstpass --shading blurry -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method final --mirror-light maybe -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method path --mirror-light on -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("pass1 tiny.gltf", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("pass1 tiny.gltf -o no/such/folder/x.tp1", dir).exitCode, 1);
   EXPECT_FALSE(fs::exists(dir / "out.exr"));

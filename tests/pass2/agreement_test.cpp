@@ -77,7 +77,11 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelOnTheCornellBox) {
 
 TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
   const RenderScene scene(pass2test::cornellBoxWithMirrorBlock());
-  const Agreement a = compareGuidedWithPath(scene, 32, 32);
+  // The path tracer needs 512 spp here: light through the block's faces reaches the ceiling
+  // only when a BSDF sample reflects into the lamp, rare enough that at 32 spp x 16 seeds its
+  // pixel means and their spread are both too low (guided with the mirror light then "failed"
+  // 5.3% of channels, 2.5% against 128 spp, 0.55% against 512).
+  const Agreement a = compareGuidedWithPath(scene, 32, 512);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
