@@ -41,7 +41,11 @@ struct Pass1Settings {
   // without a particle budget, the patch count, at least 200,000.
   uint64_t particlesPerIteration = 0;
   // Incremental (progressive) steps until the unshot power is below this fraction of the
-  // emitted power, then regular steps averaged by their sample weights.
+  // emitted power and of all the power diffuse surfaces have reflected so far, then regular
+  // steps averaged by their sample weights. The second bound matters where most of the
+  // emitted power dies at once (scenes/stress/mirror-room: 99% in a black tube): there the
+  // first bounce alone left 0.64% of the emitted power unshot, about all of the room's
+  // reflected light, and regular steps averaged from that one-bounce start stayed 40% dark.
   double incrementalUnshotFraction = 0.01;
   uint32_t maxIterations = 200;
 

@@ -339,6 +339,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   stats.unshotFraction = 1.0;
   Phase phase = Phase::Incremental;
   double unshotPower = stats.emittedPower;
+  double reflectedSoFar = 0;  // power diffuse surfaces have reflected in the incremental steps
   double regularWeight = 0;
   double lastIterationSeconds = 0;
   std::vector<ParticleRecord> records;
@@ -412,9 +413,11 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
       stats.escapedPower += escaped_;
       stats.absorbedPower += absorbedSpecular_ + absorbedDiffuse_;
       unshotPower = reflected_;
+      reflectedSoFar += reflected_;
       stats.unshotPower = unshotPower;
       stats.unshotFraction = unshotPower / stats.emittedPower;
-      if (stats.unshotFraction < used.incrementalUnshotFraction) {
+      if (stats.unshotFraction < used.incrementalUnshotFraction &&
+          unshotPower < used.incrementalUnshotFraction * reflectedSoFar) {
         // From now on shoot the total radiosity; the incremental result counts with the
         // particles it took.
         phase = Phase::Regular;

@@ -6,6 +6,7 @@
 
 #include "core/rng.h"
 #include "materials/bsdf.h"
+#include "pass1_hmcr/firstpass_image.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_test_util.h"
 #include "scene/gltf/gltf_loader.h"
@@ -98,6 +99,39 @@ TEST(Pass2MirrorLight, GivesTheMirrorRoomsAnalyticFloorRadiance) {
                 mean, expected);
     EXPECT_NEAR(mean, expected, 0.02 * expected);
   }
+}
+
+// Pass 1 in the mirror room: 99% of the emitted power dies in the emitter's black tube, so
+// after the first bounce the unshot power was already below 1% of the emitted power, and pass
+// 1 went on to regular steps averaged from that one-bounce start: its image was 40% dark
+// (also at 8x the particles). Now the incremental steps go on until the unshot power is also
+// small against what the surfaces have reflected. The check is against guided (unbiased,
+// and precise here with the mirror light), over the room camera's image: measured -4.4% at
+// 160 x 90 with 1M particles.
+TEST(Pass2MirrorLight, FirstPassOfTheMirrorRoomIsNotDark) {
+  SceneDescription d =
+      loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "stress" / "mirror-room" / "mirror-room.gltf");
+  const Camera camera = selectCamera(d, "room");
+  const RenderScene scene(std::move(d));
+  const Pass1Solution solution = pass2test::solve(scene, 1'000'000);
+  FirstPassImageSettings image;
+  image.width = 48;
+  image.height = 32;
+  image.samplesPerPixel = 4;
+  const ImageLayer* first = nullptr;
+  const RenderedImage firstPass = renderFirstPassImage(scene, solution, camera, image);
+  first = firstPass.findLayer("");
+  const RenderedImage guided =
+      pass2test::renderPass2(scene, solution, camera, pass2test::pass2Settings(GatherMode::Guided, 48, 32, 128, 11)).image;
+  const ImageLayer* reference = guided.findLayer("");
+  ASSERT_TRUE(first && reference);
+  double a = 0, b = 0;
+  for (size_t i = 0; i < first->pixels.size(); i += 4) {
+    a += first->pixels[i] + first->pixels[i + 1] + first->pixels[i + 2];
+    b += reference->pixels[i] + reference->pixels[i + 1] + reference->pixels[i + 2];
+  }
+  std::printf("mirror room: first-pass image mean / guided %.4f\n", a / b);
+  EXPECT_NEAR(a / b, 1.0, 0.10);
 }
 
 }  // namespace
