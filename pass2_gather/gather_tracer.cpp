@@ -242,7 +242,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
 
       mirrors.count = 0;
       if (settings_.mirrorLight && lights_.lightCount() > 0) {
-        mirrorLight_.choicesAt(sources, settings_.mirrorLightMinShare, mirrors);
+        mirrorLight_.choicesAt(sources, settings_.mirrorLightFullShare, mirrors);
         if (mirrors.count > 0)
           addLight(throughput * lightThroughMirror(bsdf, wo, origin, sources, mirrors, sampler, &out.rays),
                    diffuseVertices == 0);

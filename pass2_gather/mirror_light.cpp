@@ -1,5 +1,6 @@
 #include "pass2_gather/mirror_light.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace twopass {
@@ -34,8 +35,9 @@ bool MirrorLight::exactlyPlanar(uint32_t patch) const {
   return true;
 }
 
-void MirrorLight::choicesAt(const GatherSources& sources, float minShare, MirrorChoice& out) const {
+void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, MirrorChoice& out) const {
   out.count = 0;
+  out.total = 0;
   const ElementHierarchy& h = mixture_.solution().hierarchy;
   float total = 0;
   for (int r = 0; r < sources.count; ++r) {
@@ -56,11 +58,12 @@ void MirrorLight::choicesAt(const GatherSources& sources, float minShare, Mirror
       total += p;
     }
   }
-  if (!(total > 0) || total < minShare) {
+  if (!(total > 0)) {
     out.count = 0;
     return;
   }
-  for (int i = 0; i < out.count; ++i) out.probability[size_t(i)] /= total;
+  out.total = fullShare > 0 ? std::min(1.0f, total / fullShare) : 1.0f;
+  for (int i = 0; i < out.count; ++i) out.probability[size_t(i)] *= out.total / total;
 }
 
 Vec3 MirrorLight::mirrorImage(uint32_t mirrorPatch, Vec3 point) const {
@@ -70,7 +73,7 @@ Vec3 MirrorLight::mirrorImage(uint32_t mirrorPatch, Vec3 point) const {
 
 std::optional<MirrorLightSample> MirrorLight::propose(const MirrorChoice& choice, Vec3 origin, float uMirror,
                                                       float uLight, Vec2 uPoint) const {
-  if (choice.count == 0) return std::nullopt;
+  if (choice.count == 0 || !(uMirror < choice.total)) return std::nullopt;
   int chosen = 0;
   float below = 0;
   while (chosen + 1 < choice.count && !(uMirror < below + choice.probability[size_t(chosen)]))

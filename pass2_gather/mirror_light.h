@@ -34,10 +34,12 @@
 
 namespace twopass {
 
-// The mirror patches a gathering point's links came through, with the probability of each.
+// The mirror patches a gathering point's links came through, with the probability of each;
+// they sum to `total` <= 1 (with probability 1 - total no mirror is tried).
 struct MirrorChoice {
   static constexpr int kMaxMirrors = 16;
   int count = 0;
+  float total = 0;
   std::array<uint32_t, kMaxMirrors> patch{};
   std::array<float, kMaxMirrors> probability{};
   float probabilityOf(uint32_t mirrorPatch) const;
@@ -58,10 +60,13 @@ class MirrorLight {
   // All references must outlive this object. Finds the exactly planar mirror patches.
   MirrorLight(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture);
 
-  // The planar mirrors among the specular sources of the gathering point's links; none when
-  // their share of the link probability is below `minShare` (little light through mirrors:
-  // not worth the two rays). A function of the gathering point only, so MIS stays exact.
-  void choicesAt(const GatherSources& sources, float minShare, MirrorChoice& out) const;
+  // The planar mirrors among the specular sources of the gathering point's links, chosen in
+  // proportion to their link probability; where mirror links hold less than `fullShare` of
+  // it, a mirror is tried only with probability share / fullShare (little light through
+  // mirrors: two rays are not worth it every time, but a bright emitter seen in a mirror must
+  // keep a mirror-light pdf for MIS, or its rare gather hits are fireflies). A function of
+  // the gathering point only, so MIS stays exact.
+  void choicesAt(const GatherSources& sources, float fullShare, MirrorChoice& out) const;
 
   // Picks a mirror (uMirror) and a light point (uLight, uPoint) as seen from the mirror image
   // of `origin`; nullopt when the light is behind the mirror, punctual, or black.

@@ -68,15 +68,18 @@ struct Pass2Settings {
   // links, MIS-weighted against the gather (mirror_light.h). Variance part of relative MSE at
   // 64 spp (bench/variance_split.py, two seeds), off -> on: scenes/stress/mirror-room (all
   // light through one mirror, 160 x 107) final 3.77 -> 0.097, guided 2285 -> 0.21; the
-  // kitchen (160 x 90, 1M-particle pass 1) final 0.00535 -> 0.00514, guided 0.0431 -> 0.0384, and
-  // the white speckles around the steel hood in final's 640-wide image are gone.
+  // kitchen (160 x 90, 1M-particle pass 1) final 0.00535 -> 0.00512, guided 0.0431 -> 0.0344, and
+  // the white speckles around the steel hood in final's 640-wide image are gone; cost there
+  // final +7-15%, guided +21% (one thread, fastest of four or five runs).
   bool mirrorLight = true;
-  // ... only at gathering points where mirror links hold at least this share of the link
-  // probability: two rays are not worth it where little light comes through mirrors. Kitchen,
-  // final, one thread, 32 spp, fastest of five: off 0.93 s; share 0 1.15 s, 0.05 1.01 s, 0.2
-  // 0.95 s, with the same variance and no speckles from 0.02 to 0.2 at 640 wide; 0.1 costs
-  // final no measurable time (1.04 s against 1.07 s off) and guided 11% (3.05 s against 2.74 s).
-  float mirrorLightMinShare = 0.1f;
+  // ... always at gathering points where mirror links hold at least this share of the link
+  // probability, below it with probability share / this (mirror_light.h). Two rays are not
+  // worth it every time where little light comes through mirrors. Kitchen, final, one thread,
+  // 32 spp, fastest of five, when it was a hard threshold (none below it): off 0.93 s; 0 (always)
+  // 1.15 s, 0.05 1.01 s, 0.2 0.95 s, same variance and no speckles from 0.02 to 0.2 at 640 wide.
+  // The hard threshold left the mirror room's rare gather hits of its 20000 W/(m^2 sr) emitter
+  // with weight 1 where the floor's links dominate: one firefly made guided's 2 s point +13%.
+  float mirrorLightFullShare = 0.1f;
   GatherMode mode = GatherMode::Final;
 };
 

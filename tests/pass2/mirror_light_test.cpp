@@ -42,6 +42,7 @@ TEST(Pass2MirrorLight, AgreesWithBsdfSamplingThroughOneMirror) {
   choice.count = 1;
   choice.patch[0] = top;
   choice.probability[0] = 1.0f;
+  choice.total = 1.0f;
   RandomStream rng(7, 1, 2);
   const int n = 400000;
   double viaLight = 0, viaBsdf = 0;
