@@ -38,8 +38,7 @@ float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, Eleme
 }
 
 Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const {
-  if (!target.valid() || !solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse)
-    return Rgb(0.0f);
+  if (!onDiffusePatch(target)) return Rgb(0.0f);
   const CornerValues* corners = mixture_.cornerValues();
   const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit.b1, hit.b2,
                                                                      point.frontFace)
@@ -125,9 +124,6 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   Rgb albedoTint(1.0f);
   int diffuseVertices = 0;         // gathering points passed so far
   float distanceSinceDiffuse = 0;  // along the path since the last gathering point
-  auto onDiffusePatch = [&](ElementId target) {
-    return target.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse;
-  };
   auto addLight = [&](Rgb value, bool direct) {
     out.radiance += value;
     (direct ? out.direct : out.indirect) += value;
@@ -252,7 +248,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       GatherStep step;
       if (!sampleGather(point, bsdf, wo, sources, uChoices.y, uSourceChoice, uDirection, &step, &out.rays)) break;
       const Ray& next = step.next;
-      const std::optional<Hit> nextHit = step.hit;
+      const Hit& nextHit = step.hit;
       const SurfacePoint& nextPoint = step.point;
       const ElementId nextLeaf = step.target;
       reflectedStoodIn = standInsHere && mixture_.inStandIn(standIns, nextLeaf);
@@ -262,7 +258,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // in final mode after short rays (a long one just reads the element: nothing to save).
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
-           nextHit->t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
+           nextHit.t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
         expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
       afterSpecular = false;
       previousPdf = pdf;

@@ -73,14 +73,18 @@ class GatherTracer {
   // Pass 1's reflected radiance B_r / pi at a gather ray's hit: smooth or flat as final
   // reads it; zero off diffuse surfaces (mirror, glass) and outside the hierarchy.
   Rgb firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const;
-  // One gather direction of the mixture at `point`: BSDF sampling with the mixture's BSDF
-  // share, else towards a link sample point. Returns false for a zero-valued sample. On
-  // success `next` / `nextHit` / `nextPoint` / `nextTarget` describe the first hit and `weight`
-  // is f / pdf (mixture pdf); a link sample whose point is hidden is a zero-valued sample.
+  // Whether a targetAt result is an element of a diffuse patch (mirror / glass targets are not).
+  bool onDiffusePatch(ElementId target) const {
+    return target.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse;
+  }
   // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against
   // the gather: f x reflectance x L x weight / pdf, to be multiplied by the throughput.
   Rgb lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
                          const MirrorChoice& mirrors, PixelSampler& sampler, uint32_t* rays) const;
+  // One gather direction of the mixture at `point`: BSDF sampling with the mixture's BSDF
+  // share, else towards a link sample point. Returns false for a zero-valued sample (a link
+  // sample whose point is hidden is one). On success `step` holds the ray, its first hit,
+  // that hit's targetAt and f / pdf with the exact mixture pdf.
   struct GatherStep {
     Ray next;
     Hit hit;
