@@ -153,6 +153,11 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       if (value != "on" && value != "off")
         throw InputError("option --mirror-light: expected on or off, got '" + value + "'");
       options.mirrorLight = value == "on";
+    } else if (arg == "--roulette-cv") {
+      const std::string value = cursor.value(arg);
+      if (value != "on" && value != "off")
+        throw InputError("option --roulette-cv: expected on or off, got '" + value + "'");
+      options.rouletteControl = value == "on";
     } else if (arg == "--short-ray") {
       options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
     } else if (arg == "--pass1-share") {
@@ -173,9 +178,10 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
                      "(--method final, guided or firstpass)");
   if (options.previewEvery > 0 && options.method != "firstpass")
     throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
-  if ((options.alpha || options.shortRayFactor || options.mirrorLight) && options.method != "final" &&
+  if ((options.alpha || options.shortRayFactor || options.mirrorLight || options.rouletteControl) &&
+      options.method != "final" &&
       options.method != "guided")
-    throw InputError("options --alpha, --short-ray and --mirror-light need --method final or guided");
+    throw InputError("options --alpha, --short-ray, --mirror-light and --roulette-cv need --method final or guided");
   if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
   if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
                                      options.pass1.minAreaFraction))
@@ -292,6 +298,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
   --mirror-light on|off       final/guided: next-event estimation through the planar mirrors the links name
                               (default on, see pass2_gather/mirror_light.h)
+  --roulette-cv on|off        final/guided: pass 1 as the control variate of the pass-1 roulette (default on,
+                              see pass2_gather/pass2_settings.h)
   --link-standin SR           final: link sources smaller than SR steradians stand in for their light
                               without gather rays (default 0: off, see pass2_settings.h)
   --pass1-share S             final/guided under --time: pass 1's share of the budget (default final 0.25,

@@ -140,6 +140,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   uint32_t mirrorOnPath = kNoIndex;   // its planar mirror patch, if there was exactly one
   for (int depth = 0; hit; ++depth) {
     float expectedContribution = -1;  // >= 0: guided roulette applies at this step
+    Rgb rouletteControl(0.0f);        // pass 1's estimate of the light the path would add
     const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
     const Material& material = scene_.description().materials[point.material];
     const Vec3 wo = -normalize(ray.direction);
@@ -259,7 +260,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
            nextHit.t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
+      {
         expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
+        if (settings_.rouletteControlVariate)
+          rouletteControl = throughput * solution_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
+      }
       afterSpecular = false;
       previousPdf = pdf;
       previousPosition = next.origin;
@@ -296,7 +301,13 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // Never below the usual throughput roulette: where pass 1 is poor (few particles) its
       // estimates would otherwise end paths that matter and weight the survivors by 10.
       const float survival = std::max(adjoint, byThroughput);
-      if (!(uRoulette < survival)) break;
+      if (!(uRoulette < survival)) {
+        addLight(rouletteControl, false);
+        break;
+      }
+      // With pass 1's estimate C of the light X the path would add from here, the estimate is
+      // C + (X - C) / survival: C always, the difference by roulette (unbiased for any C).
+      addLight(rouletteControl * (1.0f - 1.0f / survival), false);
       throughput /= survival;
     } else if (depth + 1 >= kRouletteStartDepth) {
       const float survival = throughputSurvival(throughput, radianceScale);

@@ -9,7 +9,9 @@
 // the square root of the hit leaf's area: corners and contact, where the element average is
 // least like the local value). A short ray's hit becomes a gathering point of its own
 // (NEE + gather again), so the rule applies again there; Russian roulette and maxDepth bound
-// the chain. Guided mode never reads the first pass: an unbiased path tracer.
+// the chain. Guided mode reads the first pass only in its roulette (which paths go on, and as
+// the control variate of the light roulette ends, Pass2Settings::rouletteControlVariate):
+// an unbiased path tracer.
 #pragma once
 
 #include <cstdint>

@@ -80,6 +80,19 @@ struct Pass2Settings {
   // The hard threshold left the mirror room's rare gather hits of its 20000 W/(m^2 sr) emitter
   // with weight 1 where the floor's links dominate: one firefly made guided's 2 s point +13%.
   float mirrorLightFullShare = 0.1f;
+  // Pass 1 as the control variate of the pass-1 roulette (gather_tracer.h): a path that
+  // roulette ends adds pass 1's reflected radiance B_r / pi at the point it reached (times the
+  // throughput), and a survivor adds the difference to it divided by the survival, so
+  // roulette no longer zeroes the light it ends. Kitchen, guided, 160 x 90, 64 spp,
+  // variance part of relative MSE (bench/variance_split.py, seeds 1 and 2), off -> on:
+  // 0.0344 -> 0.0322; time +1.4% (one thread, 32 spp, fastest of five). Smooth instead of
+  // flat radiosity as C: 0.0321, no better, so C is the
+  // flat element value in both modes. It does not let roulette end paths sooner:
+  // window 3 / 10 gave 0.0386 / 0.0465 at 0.86 / 0.83 of the time, and without the throughput
+  // floor 0.0437 (window 1) and 0.0805 (window 3): a path's own light from there on varies
+  // far more than pass 1's error, and C takes away only the latter. `final` (roulette only
+  // after short gather rays): 0.005117 -> 0.005113, no change.
+  bool rouletteControlVariate = true;
   GatherMode mode = GatherMode::Final;
 };
 

@@ -75,6 +75,32 @@ TEST(Pass2FurnaceStandIn, LinksStandingInCountTheirLightOnce) {
   EXPECT_NEAR(pass2test::layerMean(r.image, "direct"), 1.0 + rho, 0.015 * (1.0 + rho));
 }
 
+// Pass 1 as the roulette's control variate (Pass2Settings::rouletteControlVariate) keeps
+// guided unbiased whatever pass 1 says: with every element's reflected radiosity tripled, the
+// control is three times too large (and the roulette's adjoint wrong); the mean must not move.
+TEST(Pass2FurnaceRouletteControl, GuidedStaysUnbiasedWhenPassOneIsWrong) {
+  const float rho = 0.8f;
+  const RenderScene scene(test::furnaceBox(rho, 1.0f));
+  Pass1Solution solution = pass2test::solve(scene, 100'000);
+  for (uint32_t e = 0; e < solution.radiosity.size(); ++e) {
+    const ElementId id = ElementId::make(ElementKind::Surface, e);
+    solution.radiosity[e] = solution.emittedRadiosityOf(id) + solution.reflectedRadiosityOf(id) * 3.0f;
+  }
+  const Camera camera = test::lookAt({0.5f, 0.5f, 0.1f}, {0.2f, -0.1f, 1}, {0, 1, 0}, 1.2f);
+  const double expected = 1.0 / (1.0 - rho);
+  double means[2];
+  for (int on = 0; on < 2; ++on) {
+    Pass2Settings settings = pass2test::pass2Settings(GatherMode::Guided, 24, 16, 64);
+    settings.rouletteControlVariate = on != 0;
+    means[on] = pass2test::layerMean(pass2test::renderPass2(scene, solution, camera, settings).image);
+    // Noise only: the spread of the mean over seeds is about 0.4% at 64 spp.
+    EXPECT_NEAR(means[on], expected, 0.015 * expected) << (on ? "with" : "without") << " the control variate";
+  }
+  std::printf("guided with a 3x pass 1: %.4f without, %.4f with the control variate (expected %.4f)\n", means[0],
+              means[1], expected);
+  EXPECT_NE(means[0], means[1]) << "the control variate must change the estimate";
+}
+
 INSTANTIATE_TEST_SUITE_P(Albedos, Pass2Furnace, ::testing::Values(0.5f, 0.8f));
 
 }  // namespace
