@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 
@@ -12,6 +13,39 @@
 
 namespace twopass {
 namespace {
+
+// The base colour averaged over a triangle, at about four points per texel it covers (4 to
+// 4096 points) of the R2 low-discrepancy sequence (Roberts 2018): a regular grid would alias
+// with a tiled pattern. Four fixed points per triangle put the kitchen floor's albedo (one
+// quad under a repeated checker) 5% off, enough to brighten the room's indirect light by 1%.
+Rgb textureAverage(const RenderScene& scene, uint32_t triangle, uint32_t material) {
+  const TriangleGeometry& g = scene.description().geometry;
+  const Material& m = scene.description().materials[material];
+  const Texture& texture = scene.description().textures[size_t(m.baseColorTexture)];
+  Vec2 uv[3] = {};
+  if (!g.uvs.empty())
+    for (size_t k = 0; k < 3; ++k) uv[k] = g.uvs[g.indices[3 * size_t(triangle) + k]];
+  const Vec2 e1 = uv[1] - uv[0], e2 = uv[2] - uv[0];
+  const double texels = 0.5 * std::fabs(double(e1.x) * e2.y - double(e1.y) * e2.x) * texture.width * texture.height;
+  const int count = int(std::clamp(std::ceil(4.0 * texels), 4.0, 4096.0));
+  constexpr double kR2a = 0.7548776662466927, kR2b = 0.5698402909980532;  // 1 / plastic number, squared
+  SurfacePoint point;
+  point.triangle = triangle;
+  point.material = material;
+  Rgb sum{0.0f};
+  for (int i = 0; i < count; ++i) {
+    double a = 0.5 + kR2a * i, b = 0.5 + kR2b * i;
+    a -= std::floor(a);
+    b -= std::floor(b);
+    if (a + b > 1.0) {  // fold the square onto the triangle: still uniform
+      a = 1.0 - a;
+      b = 1.0 - b;
+    }
+    point.uv = uv[0] + e1 * float(a) + e2 * float(b);
+    sum += scene.baseColor(point);
+  }
+  return sum / float(count);
+}
 
 uint32_t floatBits(float f) {
   uint32_t b;
@@ -173,7 +207,7 @@ void ElementHierarchy::buildPatches(const RenderScene& scene) {
       patch.frontExitance = material.emission * kPi;
       if (material.doubleSided) patch.backExitance = patch.frontExitance;
     }
-    // Area-averaged albedo: textures are averaged over a few points per triangle.
+    // Area-averaged albedo; a texture is averaged over its footprint (textureAverage).
     if (patch.diffuse) {
       if (material.baseColorTexture < 0) {
         patch.albedo = material.baseColor;
@@ -182,19 +216,8 @@ void ElementHierarchy::buildPatches(const RenderScene& scene) {
         float weight = 0;
         for (uint32_t tri : patch.triangles) {
           if (tri == kNoIndex) continue;
-          static constexpr float kBary[4][2] = {{1.f / 3, 1.f / 3}, {1.f / 6, 1.f / 6}, {2.f / 3, 1.f / 6}, {1.f / 6, 2.f / 3}};
-          for (const auto& bary : kBary) {
-            SurfacePoint sp;
-            sp.triangle = tri;
-            sp.material = patch.material;
-            if (!g.uvs.empty()) {
-              const Vec2 uv0 = g.uvs[g.indices[3 * size_t(tri)]], uv1 = g.uvs[g.indices[3 * size_t(tri) + 1]],
-                         uv2 = g.uvs[g.indices[3 * size_t(tri) + 2]];
-              sp.uv = uv0 * (1 - bary[0] - bary[1]) + uv1 * bary[0] + uv2 * bary[1];
-            }
-            sum += scene.baseColor(sp) * scene.triangleArea(tri);
-            weight += scene.triangleArea(tri);
-          }
+          sum += textureAverage(scene, tri, patch.material) * scene.triangleArea(tri);
+          weight += scene.triangleArea(tri);
         }
         patch.albedo = weight > 0 ? sum / weight : material.baseColor;
       }
