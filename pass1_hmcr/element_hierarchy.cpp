@@ -14,10 +14,11 @@
 namespace twopass {
 namespace {
 
-// The base colour averaged over a triangle, at about four points per texel it covers (4 to
-// 4096 points) of the R2 low-discrepancy sequence (Roberts 2018): a regular grid would alias
-// with a tiled pattern. Four fixed points per triangle put the kitchen floor's albedo (one
-// quad under a repeated checker) 5% off, enough to brighten the room's indirect light by 1%.
+// The base colour averaged over a triangle, at one point per texel it covers (4 to 1024 points)
+// of the R2 low-discrepancy sequence (Roberts 2018), which does not alias with a tiled pattern
+// as a regular grid does (a 64 x 64 grid read a test checker 5% off). Four fixed points per
+// triangle put the kitchen floor's albedo (one quad under a repeated checker) 4-6% high,
+// enough to brighten the room's indirect light by about 1%.
 Rgb textureAverage(const RenderScene& scene, uint32_t triangle, uint32_t material) {
   const TriangleGeometry& g = scene.description().geometry;
   const Material& m = scene.description().materials[material];
@@ -27,7 +28,7 @@ Rgb textureAverage(const RenderScene& scene, uint32_t triangle, uint32_t materia
     for (size_t k = 0; k < 3; ++k) uv[k] = g.uvs[g.indices[3 * size_t(triangle) + k]];
   const Vec2 e1 = uv[1] - uv[0], e2 = uv[2] - uv[0];
   const double texels = 0.5 * std::fabs(double(e1.x) * e2.y - double(e1.y) * e2.x) * texture.width * texture.height;
-  const int count = int(std::clamp(std::ceil(4.0 * texels), 4.0, 4096.0));
+  const int count = int(std::clamp(std::ceil(texels), 4.0, 1024.0));
   constexpr double kR2a = 0.7548776662466927, kR2b = 0.5698402909980532;  // 1 / plastic number, squared
   SurfacePoint point;
   point.triangle = triangle;
@@ -207,27 +208,29 @@ void ElementHierarchy::buildPatches(const RenderScene& scene) {
       patch.frontExitance = material.emission * kPi;
       if (material.doubleSided) patch.backExitance = patch.frontExitance;
     }
-    // Area-averaged albedo; a texture is averaged over its footprint (textureAverage).
-    if (patch.diffuse) {
-      if (material.baseColorTexture < 0) {
-        patch.albedo = material.baseColor;
-      } else {
-        Rgb sum{0.0f};
-        float weight = 0;
-        for (uint32_t tri : patch.triangles) {
-          if (tri == kNoIndex) continue;
-          sum += textureAverage(scene, tri, patch.material) * scene.triangleArea(tri);
-          weight += scene.triangleArea(tri);
-        }
-        patch.albedo = weight > 0 ? sum / weight : material.baseColor;
-      }
-      patch.albedo = min(max(patch.albedo, Rgb(0.0f)), Rgb(1.0f));
-    }
+    // Area-averaged albedo; textured patches get theirs below, in parallel.
+    if (patch.diffuse) patch.albedo = min(max(material.baseColor, Rgb(0.0f)), Rgb(1.0f));
     const uint32_t index = uint32_t(patches_.size());
     for (uint32_t tri : patch.triangles)
       if (tri != kNoIndex) triangleToPatch_[tri] = index;
     patches_.push_back(patch);
   }
+  // A texture is averaged over the patch's footprint (textureAverage); independent per patch.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patches_.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t p = range.begin(); p != range.end(); ++p) {
+      Patch& patch = patches_[p];
+      const Material& material = scene.description().materials[patch.material];
+      if (!patch.diffuse || material.baseColorTexture < 0) continue;
+      Rgb sum{0.0f};
+      float weight = 0;
+      for (uint32_t tri : patch.triangles) {
+        if (tri == kNoIndex) continue;
+        sum += textureAverage(scene, tri, patch.material) * scene.triangleArea(tri);
+        weight += scene.triangleArea(tri);
+      }
+      patch.albedo = min(max(weight > 0 ? sum / weight : material.baseColor, Rgb(0.0f)), Rgb(1.0f));
+    }
+  });
   rebuildTriangleMaps(scene);
 }
 
