@@ -85,7 +85,8 @@ struct Pass2Settings {
   // throughput), and a survivor adds the difference to it divided by the survival, so
   // roulette no longer zeroes the light it ends. Kitchen, guided, 160 x 90, 64 spp,
   // variance part of relative MSE (bench/variance_split.py, seeds 1 and 2), off -> on:
-  // 0.0344 -> 0.0322; time +1.4% (one thread, 32 spp, fastest of five). Smooth instead of
+  // 0.0344 -> 0.0322; time +1.4% (one thread, 32 spp, fastest of five). Same measure on the
+  // Cornell box: 0.000848 -> 0.000515 (the path tracer 0.00129); the office 0.0974 -> 0.0952. Smooth instead of
   // flat radiosity as C: 0.0321, no better, so C is the
   // flat element value in both modes. It does not let roulette end paths sooner:
   // window 3 / 10 gave 0.0386 / 0.0465 at 0.86 / 0.83 of the time, and without the throughput
