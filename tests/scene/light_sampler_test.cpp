@@ -1,7 +1,9 @@
 // The light list: powers, choice by power, NEE pdfs, emission sampling for particles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "core/rng.h"
@@ -117,6 +119,41 @@ TEST(LightSampler, SampleAndPdfAgreeAndIrradianceMatchesHowell) {
   irradiance /= n;
   const double expected = kPi * radiance * 0.167375;
   EXPECT_NEAR(irradiance, expected, 0.005 * expected);
+}
+
+// Next to an emitter's edge on a perpendicular surface (a window pane and its reveal), where
+// the emitter fills almost half of the hemisphere at grazing angles: next-event estimation
+// must give Lambert's polygon irradiance E = L / 2 sum_k theta_k (n . u_k) there too.
+TEST(LightSampler, IrradianceNextToAnEmittersEdgeMatchesLambertsFormula) {
+  const float radiance = 1.0f;
+  SceneDescription d;
+  // The pane: x, y in [0, 1] at z = 0, facing +z. The reveal: the plane y = 0, facing +y.
+  const Vec3 corners[4] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  addQuad(d, corners[0], corners[1], corners[2], corners[3], addMaterial(d, emitter(Rgb(radiance))), "pane");
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  const Vec3 normal{0, 1, 0};
+  for (const float height : {0.2f, 0.02f, 0.002f}) {
+    const Vec3 p{0.5f, 0.0f, height};
+    double lambert = 0;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = corners[k] - p, b = corners[(k + 1) % 4] - p;
+      const double theta = std::acos(std::clamp(double(dot(normalize(a), normalize(b))), -1.0, 1.0));
+      lambert += theta * dot(normal, normalize(cross(a, b)));
+    }
+    lambert = std::fabs(lambert) * radiance / 2;
+    double irradiance = 0;
+    const int n = 400000;
+    for (int i = 0; i < n; ++i) {
+      RandomStream rng(3, uint64_t(i), 0);
+      const DirectLightSample s = lights.sampleDirect(p, rng.next1D(), rng.next2D());
+      if (!(s.pdf > 0.0f)) continue;
+      irradiance += s.radiance.x * std::max(0.0f, dot(normal, s.direction)) / s.pdf;
+    }
+    irradiance /= n;
+    std::printf("height %.3f: next-event estimate %.5f, Lambert %.5f\n", height, irradiance, lambert);
+    EXPECT_NEAR(irradiance, lambert, 0.005 * lambert) << "height " << height;
+  }
 }
 
 TEST(LightSampler, OneSidedEmittersAreDarkFromBehind) {
