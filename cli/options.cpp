@@ -54,6 +54,13 @@ double parseReal(const std::string& flag, const std::string& text, double minimu
   return value;
 }
 
+// A two-way option value: true for `first`, false for `second`, an input error otherwise.
+bool parseChoice(const std::string& flag, const std::string& text, const char* first, const char* second) {
+  if (text != first && text != second)
+    throw InputError("option " + flag + ": expected " + first + " or " + second + ", got '" + text + "'");
+  return text == first;
+}
+
 void parseResolution(const std::string& text, int& width, int& height) {
   const size_t x = text.find_first_of("xX");
   if (x == std::string::npos) throw InputError("option --resolution: expected WxH (e.g. 640x480), got '" + text + "'");
@@ -138,10 +145,7 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
     } else if (arg == "--pass1") {
       options.pass1File = cursor.value(arg);
     } else if (arg == "--shading") {
-      const std::string shading = cursor.value(arg);
-      if (shading != "smooth" && shading != "flat")
-        throw InputError("option --shading: expected smooth or flat, got '" + shading + "'");
-      options.smoothShading = shading == "smooth";
+      options.smoothShading = parseChoice(arg, cursor.value(arg), "smooth", "flat");
     } else if (arg == "--preview-every") {
       options.previewEvery = parseInteger<int>(arg, cursor.value(arg), 1, 1000000);
     } else if (arg == "--alpha") {
@@ -149,15 +153,9 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
     } else if (arg == "--link-standin") {
       options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
     } else if (arg == "--mirror-light") {
-      const std::string value = cursor.value(arg);
-      if (value != "on" && value != "off")
-        throw InputError("option --mirror-light: expected on or off, got '" + value + "'");
-      options.mirrorLight = value == "on";
+      options.mirrorLight = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--roulette-cv") {
-      const std::string value = cursor.value(arg);
-      if (value != "on" && value != "off")
-        throw InputError("option --roulette-cv: expected on or off, got '" + value + "'");
-      options.rouletteControl = value == "on";
+      options.rouletteControl = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--short-ray") {
       options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
     } else if (arg == "--pass1-share") {
