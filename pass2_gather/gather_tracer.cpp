@@ -259,8 +259,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // in final mode after short rays (a long one just reads the element: nothing to save).
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
-           nextHit.t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf))))
-      {
+           nextHit.t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf)))) {
         expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
         if (settings_.rouletteControlVariate)
           rouletteControl = throughput * solution_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
