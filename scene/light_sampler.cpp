@@ -284,7 +284,12 @@ Ray shadowRayTowards(const RenderScene& scene, const LightSampler& lights, Vec3 
     onLight.geometricNormal = scene.triangleNormal(onLight.triangle);
     target = scene.spawnRayOrigin(onLight, -light.direction);
   }
-  return Ray{origin, target - origin, 1.0f};
+  // The target sits a few ULPs off the emitter, but t along a segment metres long carries the
+  // rounding of the whole direction (about 1e-7 near t = 1, more at grazing angles), so the
+  // emitter itself could be hit at a computed t <= 1: a wall 4 m from a window came out up to
+  // 2x too dark, in streaks. Stopping a relative 1e-5 short clears that by two orders.
+  constexpr float kShadowRayEnd = 1.0f - 1e-5f;
+  return Ray{origin, target - origin, kShadowRayEnd};
 }
 
 }  // namespace twopass

@@ -156,6 +156,32 @@ TEST(LightSampler, IrradianceNextToAnEmittersEdgeMatchesLambertsFormula) {
   }
 }
 
+// A shadow ray towards a sampled point of an emitter must not be blocked by that emitter:
+// with nothing else in the scene, every sample is visible. Metres from a window, rounding of
+// t along the segment used to put the emitter at t <= 1 for a share of the samples, in
+// streaks (a wall 4 m away rendered up to 2x too dark, and every method's direct light
+// with it).
+TEST(LightSampler, ShadowRaysDoNotHitTheEmitterTheyAimAt) {
+  SceneDescription d;
+  addQuad(d, {1.1f, 1.05f, -0.25f}, {2.3f, 1.05f, -0.25f}, {2.3f, 2.15f, -0.25f}, {1.1f, 2.15f, -0.25f},
+          addMaterial(d, emitter(Rgb(1.0f))), "pane");
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  int blocked = 0, tested = 0;
+  for (const float x : {0.2f, 0.8f, 1.7f, 2.6f, 3.2f, 4.0f})
+    for (const float z : {0.5f, 3.8f, 12.0f})
+      for (int i = 0; i < 4000; ++i) {
+        RandomStream rng(7, uint64_t(i), 0);
+        const Vec3 p{x, 1.3f, z};
+        const DirectLightSample s = lights.sampleDirect(p, rng.next1D(), rng.next2D());
+        if (!(s.pdf > 0.0f)) continue;
+        ++tested;
+        blocked += scene.occluded(shadowRayTowards(scene, lights, p, s)) ? 1 : 0;
+      }
+  EXPECT_GT(tested, 60000);
+  EXPECT_EQ(blocked, 0) << "of " << tested << " shadow rays";
+}
+
 TEST(LightSampler, OneSidedEmittersAreDarkFromBehind) {
   const RenderScene scene(howellScene(2.0f));
   const LightSampler lights(scene);
