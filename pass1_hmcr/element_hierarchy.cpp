@@ -38,7 +38,9 @@ Rgb textureAverage(const RenderScene& scene, uint32_t triangle, uint32_t materia
     double a = 0.5 + kR2a * i, b = 0.5 + kR2b * i;
     a -= std::floor(a);
     b -= std::floor(b);
-    if (a + b > 1.0) {  // fold the square onto the triangle: still uniform
+    // Fold the square onto the triangle (still uniform). RenderScene::sampleTrianglePoint's
+    // low-distortion map was tried here: with R2 points it read the test checker 2.8% off.
+    if (a + b > 1.0) {
       a = 1.0 - a;
       b = 1.0 - b;
     }

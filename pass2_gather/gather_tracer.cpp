@@ -304,10 +304,12 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         addLight(rouletteControl, false);
         break;
       }
-      // With pass 1's estimate C of the light X the path would add from here, the estimate is
-      // C + (X - C) / survival: C always, the difference by roulette (unbiased for any C).
-      addLight(rouletteControl * (1.0f - 1.0f / survival), false);
-      throughput /= survival;
+      if (survival < 1.0f) {
+        // With pass 1's estimate C of the light X the path would add from here, the estimate
+        // is C + (X - C) / survival: C always, the difference by roulette (unbiased for any C).
+        addLight(rouletteControl * (1.0f - 1.0f / survival), false);
+        throughput /= survival;
+      }
     } else if (depth + 1 >= kRouletteStartDepth) {
       const float survival = throughputSurvival(throughput, radianceScale);
       if (!(uRoulette < survival)) break;
