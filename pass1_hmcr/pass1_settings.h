@@ -46,7 +46,13 @@ struct Pass1Settings {
   // emitted power dies at once (scenes/stress/mirror-room: 99% in a black tube): there the
   // first bounce alone left 0.64% of the emitted power unshot, about all of the room's
   // reflected light, and regular steps averaged from that one-bounce start stayed 40% dark.
-  double incrementalUnshotFraction = 0.01;
+  // Why 0.1% and not the literature's 1%: the incremental result counts in the regular
+  // average with all its particles, and each regular step makes up only one more bounce of
+  // what was left unshot, so that light stays missing. At 1% the kitchen's `final` indirect
+  // light came out 2.7% (red) to 1.6% (blue) below `guided`'s, and the closed furnace's mean
+  // -0.15% (rho 0.5) and -0.84% (rho 0.9); at 0.1% 1.2% to 1.1%, -0.02% and -0.08%, and the
+  // 1M-triangle country kitchen's pass 1 takes about 0.5 s more (16 iterations instead of 10).
+  double incrementalUnshotFraction = 0.001;
   uint32_t maxIterations = 200;
 
   int maxSpecularDepth = 16;  // mirror / glass bounces a particle may take

@@ -30,7 +30,7 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
   RenderScene scene(std::move(d));
   Pass1Settings settings;
   settings.particles = 3'000'000;
-  settings.particlesPerIteration = 300'000;
+  settings.particlesPerIteration = 200'000;
   settings.seed = 3;
   settings.eps = GetParam().eps;
   const Pass1Solution s = solvePass1(scene, settings);
@@ -53,7 +53,9 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
     }
     EXPECT_EQ(s.radiosity[e].x, s.radiosity[e].y);  // grey in, grey out
   }
-  EXPECT_NEAR(weighted / area, expected, 0.01 * expected) << area << " m^2 of leaves";
+  // The closed furnace loses no power, so the mean is exact but for the light still unshot
+  // when the incremental phase ends (Pass1Settings::incrementalUnshotFraction).
+  EXPECT_NEAR(weighted / area, expected, 0.001 * expected) << area << " m^2 of leaves";
   EXPECT_LT(worst, GetParam().elementTolerance) << leaves << " leaves, worst " << worst << " of area " << worstArea << ", " << s.statistics.incrementalIterations << " incremental of " << s.statistics.iterations << " iterations";
 
   // The oracle never splits an element whose power bound is already below eps Phi_max:
@@ -68,13 +70,17 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
   }
 }
 
-// 3e6 particles. The element tolerances are set by two measured effects: noise (eps 5e-4
-// gives 1e-3..6e-5 m^2 leaves with a few hundred hits or fewer: measured worst of ~7000
-// leaves 35% at rho 0.9) and the hierarchical approximation (coarse deposits from far
-// sources are spread uniformly, so corner leaves, which really see less of the far walls,
-// come out 11-14% high; measured worst at eps 5e-3: 23%). Loose; the mean is the tight check.
+// 3e6 particles, 2e5 per iteration: at rho 0.9 the incremental phase takes about 2e6 of
+// them, so it finishes and the mean is a test of the light left unshot at its end (0.1%
+// allowed; with the old 1% threshold the mean came out -0.15% at rho 0.5 and -0.84% at rho
+// 0.9, now -0.02% and -0.08%). The element tolerances are set by two measured effects:
+// noise (eps 5e-4 gives 1e-3..6e-5 m^2 leaves with a few hundred hits or fewer: measured
+// worst of ~11000 leaves 52% at rho 0.9, a 6e-5 m^2 leaf) and the hierarchical
+// approximation (coarse deposits from far sources are spread uniformly, so corner leaves,
+// which really see less of the far walls, come out 11-14% high; measured worst at eps 5e-3:
+// 23%). Loose; the mean is the tight check.
 INSTANTIATE_TEST_SUITE_P(Albedos, Pass1Furnace,
-                         ::testing::Values(FurnaceCase{0.5f, 5e-4f, 0.45f}, FurnaceCase{0.9f, 5e-4f, 0.45f},
+                         ::testing::Values(FurnaceCase{0.5f, 5e-4f, 0.45f}, FurnaceCase{0.9f, 5e-4f, 0.6f},
                                            FurnaceCase{0.5f, 5e-3f, 0.30f}, FurnaceCase{0.9f, 5e-3f, 0.30f}));
 
 TEST(Pass1Mirror, LightReachesAWallOnlyThroughAMirror) {
