@@ -37,8 +37,25 @@ struct Pass2Settings {
   // path-traced reference, one thread, about the same time per sample for every alpha),
   // guided / final: alpha 0.3: 0.096 / 0.0093, 0.5: 0.056 / 0.0072, 0.7: 0.052 / 0.0070,
   // 1.0 (BSDF only): guided = the path tracer's estimator / 0.0080. Still flat from 0.5
-  // to 0.7 and steep below; 0.5 stays.
-  float alpha = 0.5f;
+  // to 0.7 and steep below; 0.5 stayed.
+  // Re-measured after the shadow-ray fix, the roulette's control variate and pass 1's
+  // 0.1% incremental threshold (1M-particle pass 1, 160 x 90, 64 spp; the variance part of
+  // relative MSE from two seeds, bench/variance_split.py; one thread, the time per sample
+  // within 10% across alpha, a little lower at higher alpha):
+  //                       alpha 0.5   0.7      0.8      1.0
+  //   kitchen   guided    0.0319   0.0254   0.0248   0.0374  (seeds 3, 4: 0.0324, 0.0233, 0.0233)
+  //   kitchen   final     0.00484  0.00450  0.00425  0.00563
+  //   office    guided    0.0949   0.0807   0.0770   0.0721
+  //   office    final     0.0352   0.0328   0.0330   0.0321
+  //   Cornell   guided    0.00051  0.00048  0.00052  0.00086
+  //   Cornell   final     0.00024  0.00022  0.00022  0.00031
+  //   mirror room guided  0.0730   0.0707   0.0891
+  //   mirror room final   0.00655  0.00753  0.00875
+  // 0.7 is within a few per cent of the best everywhere but the office's guided (links
+  // mislead there: a fifth of its link samples aim at points hidden or behind the surface)
+  // and the mirror room's final (+15%, all its light comes by links); on the kitchen it
+  // takes guided's variance down by a quarter against 0.5.
+  float alpha = 0.7f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
   // continues the path instead of reading the element average (final mode only).
   // Measured on the same box at 128 spp (relative MSE, mean bias): factor 0: 0.00034,

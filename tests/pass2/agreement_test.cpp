@@ -77,11 +77,15 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelOnTheCornellBox) {
 
 TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
   const RenderScene scene(pass2test::cornellBoxWithMirrorBlock());
-  // The path tracer needs 512 spp here: light through the block's faces reaches the ceiling
+  // The path tracer needs 1024 spp here: light through the block's faces reaches the ceiling
   // only when a BSDF sample reflects into the lamp, rare enough that at 32 spp x 16 seeds its
   // pixel means and their spread are both too low (guided with the mirror light then "failed"
-  // 5.3% of channels, 2.5% against 128 spp, 0.55% against 512).
-  const Agreement a = compareGuidedWithPath(scene, 32, 512);
+  // 5.3% of channels, 2.5% against 128 spp, 0.55% against 512). With alpha 0.7 guided failed
+  // 1.27% against 512 (0.94% with other seeds), 0.85% (0.62%) against 1024 and 0.72% against
+  // 2048; at 96 spp, with less noise of its own, 3.7% against 512 and 1.0% against 2048. The
+  // failing pixels are guided above path but for a few bright ones, and path's image mean
+  // rises with its samples (0.11354 at 512, 0.11361 at 2048): path's missing tail, not a bias.
+  const Agreement a = compareGuidedWithPath(scene, 32, 1024);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
