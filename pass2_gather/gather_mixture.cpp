@@ -13,6 +13,9 @@ constexpr float kNegligibleShare = 1e-5f;
 }  // namespace
 
 GatherMixture::GatherMixture(const Pass1Solution& solution) : solution_(&solution) {
+  const std::vector<SurfaceElement>& elements = solution.hierarchy.elements();
+  firstChild_.resize(elements.size());
+  for (size_t e = 0; e < elements.size(); ++e) firstChild_[e] = elements[e].firstChild;
   numberLeaves();
   sumPowers();
   buildEntries();
@@ -346,8 +349,8 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
     return false;
   }
   if (!(elementPower_[e] > 0)) return false;
-  while (!h.elements()[e].isLeaf()) {
-    const uint32_t child = h.elements()[e].firstChild;
+  while (firstChild_[e] != kNoIndex) {
+    const uint32_t child = firstChild_[e];
     float total = 0;
     for (uint32_t k = 0; k < 4; ++k) total += elementPower_[child + k];
     const double target = u * double(total);
@@ -373,11 +376,23 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
   return true;
 }
 
+ElementId GatherMixture::leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const {
+  const ElementHierarchy& h = solution_->hierarchy;
+  const uint32_t patch = h.patchOfTriangle(triangle);
+  if (patch == kNoIndex || !h.patches()[patch].diffuse) return {};
+  uint32_t e = h.rootOf(patch, !frontFace);
+  if (e == kNoIndex) return {};
+  const bool isQuad = h.patches()[patch].isQuad;
+  Vec2 st = h.patchParameters(triangle, b1, b2);  // the root's local coordinates
+  while (firstChild_[e] != kNoIndex) e = firstChild_[e] + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+  return ElementId::make(ElementKind::Surface, e);
+}
+
 ElementId GatherMixture::targetAt(uint32_t triangle, float b1, float b2, bool frontFace) const {
   const uint32_t patch = solution_->hierarchy.patchOfTriangle(triangle);
   if (patch == kNoIndex) return {};
   if (!solution_->hierarchy.patches()[patch].diffuse) return ElementId::make(ElementKind::Surface, patch);
-  return solution_->leafAt(triangle, b1, b2, frontFace);
+  return leafAt(triangle, b1, b2, frontFace);
 }
 
 void GatherMixture::standInsAt(const GatherSources& sources, Vec3 position, Vec3 normal, float maxSolidAngle,
@@ -500,6 +515,7 @@ size_t GatherMixture::bytesUsed() const {
          (elementRegion_.capacity() + clusterRegion_.capacity()) * sizeof(Region) +
          (elementPower_.capacity() + clusterShare_.capacity() + elementWeight_.capacity() + clusterWeight_.capacity()) *
              sizeof(float) +
+         firstChild_.capacity() * sizeof(uint32_t) +
          clusterPowerPrefix_.capacity() * sizeof(double) +
          (elementOffset_.capacity() + clusterOffset_.capacity()) * sizeof(uint32_t) +
          (elementUp_.capacity() + clusterUp_.capacity()) * sizeof(ElementId);

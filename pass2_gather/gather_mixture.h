@@ -103,6 +103,8 @@ class GatherMixture {
   std::span<const MixtureEntry> entriesOf(const GatherSources::Receiver& receiver) const {
     return {entries_.data() + receiver.first, receiver.count};
   }
+  // Every receiver's entries, one after the other (a receiver's `first` indexes into them).
+  std::span<const MixtureEntry> allEntries() const { return entries_; }
 
   // The BSDF share of the mixture actually used: alpha, or 1 without links.
   static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }
@@ -124,6 +126,10 @@ class GatherMixture {
 
   // Solid-angle link pdf for a first hit at `hitLeaf`, `distance` away, |cos| at the hit.
   float linkPdf(const GatherSources& sources, ElementId hitLeaf, float distance, float absCosHit) const;
+
+  // Pass1Solution::leafAt through a compact copy of the element trees' child links (4 bytes
+  // per element instead of a 44-byte SurfaceElement per level of the descent): the same leaf.
+  ElementId leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
 
   // What a gather ray's first hit is for the pdf: the leaf on a diffuse surface, the patch's
   // root element on mirror and glass (specular link sources); invalid on a miss.
@@ -177,6 +183,7 @@ class GatherMixture {
   void linkReceivers();
 
   const Pass1Solution* solution_;
+  std::vector<uint32_t> firstChild_;  // per element: SurfaceElement::firstChild
   std::vector<Region> elementRegion_, clusterRegion_;
   std::vector<float> elementPower_;          // subtree reflected power per element
   std::vector<double> clusterPowerPrefix_;   // over clusterPatchOrder: front-root powers

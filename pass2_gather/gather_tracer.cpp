@@ -176,7 +176,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     // A target on a diffuse patch is the leafAt of the point (mirror / glass targets are not).
     const ElementId leaf = !diffuse ? ElementId{}
                            : known ? (onDiffusePatch(knownTarget) ? knownTarget : ElementId{})
-                                   : solution_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
+                                   : mixture_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
     known.reset();
     if (diffuse && diffuseVertices == 0) {
       out.albedo = albedoTint * baseColor;
@@ -225,7 +225,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
                 if (mixture_.reflectsLight(triangle)) {
                   float b1, b2;
                   barycentricsOf(scene_, triangle, light.position, &b1, &b2);
-                  lightLeaf = solution_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
+                  lightLeaf = mixture_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
                 }
                 const float mixturePdf = gatherPdf(sources, bsdf.pdf(wo, light.direction), lightLeaf, light.distance,
                                                    std::fabs(dot(light.direction, n)));
