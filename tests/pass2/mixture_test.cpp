@@ -169,6 +169,33 @@ TEST_F(Pass2Mixture, RegionsFollowTheTreesAndTheSide) {
   EXPECT_EQ(receiversWithEntries, sources.count);
 }
 
+// The mixture's own leaf lookup (a compact copy of the child links) must name the same leaf
+// as the solution's at every point, both sides, or the link pdf would read the wrong region.
+TEST_F(Pass2Mixture, LeafLookupMatchesTheSolutions) {
+  const GatherMixture mixture(*solution_);
+  const uint32_t triangles = uint32_t(scene_->description().geometry.indices.size() / 3);
+  RandomStream random(5, 0, 0);
+  size_t valid = 0;
+  std::vector<uint8_t> seen(solution_->hierarchy.elements().size(), 0);
+  for (uint32_t t = 0; t < triangles; ++t)
+    for (int k = 0; k < 400; ++k) {
+      float b1 = random.next1D(), b2 = random.next1D();
+      if (b1 + b2 > 1) b1 = 1 - b1, b2 = 1 - b2;
+      for (const bool front : {true, false}) {
+        const ElementId expected = solution_->leafAt(t, b1, b2, front);
+        ASSERT_EQ(mixture.leafAt(t, b1, b2, front), expected) << "triangle " << t << " (" << b1 << ", " << b2 << ")";
+        if (expected.valid()) {
+          ++valid;
+          seen[expected.index()] = 1;
+        }
+      }
+    }
+  size_t leavesSeen = 0;
+  for (const uint8_t s : seen) leavesSeen += s;
+  EXPECT_GT(valid, size_t(triangles) * 200);  // the diffuse triangles' front sides at least
+  EXPECT_GT(leavesSeen, size_t(100));         // refined trees, not just roots
+}
+
 // The lamp has albedo 0 here: all its link power is emission (NEE's), so no leaf gets a
 // lamp element as a source.
 TEST_F(Pass2Mixture, PureEmittersAreNoGatherSources) {
