@@ -49,9 +49,9 @@ void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, Mirro
   out.total = 0;
   const ElementHierarchy& h = mixture_.solution().hierarchy;
   float total = 0;
+  const std::span<const MixtureEntry> entries = mixture_.allEntries();
   for (int r = 0; r < sources.count; ++r) {
     const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
-    const std::span<const MixtureEntry> entries = mixture_.allEntries();
     const uint32_t end = receiver.first + receiver.count;
     for (uint32_t i = nextMirrorEntry_[receiver.first]; i < end; i = nextMirrorEntry_[i + 1]) {
       const MixtureEntry& m = entries[i];
