@@ -211,6 +211,32 @@ void GatherMixture::linkReceivers() {
   }
 }
 
+void GatherMixture::buildCornerValues() {
+  corners_ = solution_->computeCornerValues();
+  const ElementHierarchy& h = solution_->hierarchy;
+  const size_t count = h.elements().size();
+  // Per tree (a patch side): the area integral of the flat values over that of the
+  // interpolation (each leaf's interpolation averages to the mean of its corners).
+  std::vector<uint32_t> root(count);
+  std::vector<Rgb> flat(count, Rgb(0.0f)), smooth(count, Rgb(0.0f));
+  for (uint32_t e = 0; e < count; ++e) {  // parents come before their children
+    const SurfaceElement& element = h.elements()[e];
+    root[e] = element.parent == kNoIndex ? e : root[element.parent];
+    if (!element.isLeaf() || e >= corners_.offset.size() || corners_.offset[e] == kNoIndex) continue;
+    const int n = h.patches()[element.patch].isQuad ? 4 : 3;
+    Rgb mean(0.0f);
+    for (int k = 0; k < n; ++k) mean += corners_.radiosity[corners_.offset[e] + uint32_t(k)];
+    flat[root[e]] += solution_->reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * element.area;
+    smooth[root[e]] += mean * (element.area / float(n));
+  }
+  smoothScale_.assign(count, Rgb(1.0f));
+  for (uint32_t e = 0; e < count; ++e) {
+    const Rgb& f = flat[root[e]];
+    const Rgb& m = smooth[root[e]];
+    smoothScale_[e] = Rgb(m.x > 0 ? f.x / m.x : 1.0f, m.y > 0 ? f.y / m.y : 1.0f, m.z > 0 ? f.z / m.z : 1.0f);
+  }
+}
+
 GatherMixture::Region GatherMixture::regionOf(ElementId id) const {
   if (!id.valid()) return {};
   if (id.kind() == ElementKind::Surface && id.index() < elementRegion_.size()) return elementRegion_[id.index()];

@@ -41,7 +41,8 @@ Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit,
   if (!onDiffusePatch(target)) return Rgb(0.0f);
   const CornerValues* corners = mixture_.cornerValues();
   const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit.b1, hit.b2,
-                                                                     point.frontFace)
+                                                                     point.frontFace) *
+                                      mixture_.smoothScale(target)
                                 : solution_.reflectedRadiosityOf(target);
   return reflected * kInvPi;
 }

@@ -80,6 +80,13 @@ struct Pass2Settings {
   // 1M-particle pass 1, 256 spp: flat 0.00322 / +0.75%, smooth 0.00305 / +0.59%; 60k
   // particles (a short --time), 128 spp: flat 0.00675 / +0.86%, smooth 0.00536 / +0.26%.
   // Office, 1M, 128 spp: 0.01897 both. It helps most where pass 1 is coarse.
+  // Those runs were too bright (the shadow-ray bug, the old albedos); after the fixes the
+  // interpolation read darker than the flat values: kitchen, 1M, 256 spp: flat 0.00155 /
+  // -0.07%, smooth 0.00157 / -0.23%; 60k, 128 spp: flat 0.00432 / -0.03%, smooth 0.00365 /
+  // -0.67%. So smooth reads are scaled per patch side to keep its energy
+  // (GatherMixture::smoothScale): 1M 0.00156 / -0.09%, 60k 0.00356 / -0.16%; Cornell box
+  // bias -0.12% -> -0.06%, office -0.39% -> -0.22%, relative MSE unchanged. Keeping each
+  // leaf's own energy instead (an offset per leaf) was as noisy as flat: 60k 0.00436 / +0.03%.
   bool smoothGather = true;
   // Next-event estimation through the planar mirrors named by a gathering point's specular
   // links, MIS-weighted against the gather (mirror_light.h). Variance part of relative MSE at

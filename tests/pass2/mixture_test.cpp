@@ -196,6 +196,39 @@ TEST_F(Pass2Mixture, LeafLookupMatchesTheSolutions) {
   EXPECT_GT(leavesSeen, size_t(100));         // refined trees, not just roots
 }
 
+// Smooth gather reads are scaled per patch side so that the interpolation, which averages a
+// leaf's corner values over the leaf, integrates to the flat values' energy on every tree.
+TEST_F(Pass2Mixture, ScaledSmoothReadsKeepEachPatchSidesEnergy) {
+  GatherMixture mixture(*solution_);
+  mixture.buildCornerValues();
+  const CornerValues& corners = *mixture.cornerValues();
+  const ElementHierarchy& h = solution_->hierarchy;
+  const size_t count = h.elements().size();
+  std::vector<uint32_t> root(count);
+  std::vector<Vec3> flat(count, Vec3(0.0f)), scaled(count, Vec3(0.0f)), unscaled(count, Vec3(0.0f));
+  for (uint32_t e = 0; e < count; ++e) {
+    const SurfaceElement& element = h.elements()[e];
+    root[e] = element.parent == kNoIndex ? e : root[element.parent];
+    if (!element.isLeaf() || corners.offset[e] == kNoIndex) continue;
+    const int n = h.patches()[element.patch].isQuad ? 4 : 3;
+    Vec3 mean(0.0f);
+    for (int k = 0; k < n; ++k) mean += corners.radiosity[corners.offset[e] + uint32_t(k)] / float(n);
+    const ElementId id = ElementId::make(ElementKind::Surface, e);
+    flat[root[e]] += solution_->reflectedRadiosityOf(id) * element.area;
+    scaled[root[e]] += mean * mixture.smoothScale(id) * element.area;
+    unscaled[root[e]] += mean * element.area;
+  }
+  int trees = 0, differing = 0;
+  for (uint32_t e = 0; e < count; ++e) {
+    if (root[e] != e || !(flat[e].x > 0)) continue;
+    ++trees;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(scaled[e][c], flat[e][c], 1e-4 * flat[e][c]) << "tree " << e;
+    differing += std::fabs(unscaled[e].x / flat[e].x - 1.0f) > 1e-3f;
+  }
+  EXPECT_GE(trees, 5);
+  EXPECT_GE(differing, 1);  // the interpolation alone does not keep the energy: the scale matters
+}
+
 // The lamp has albedo 0 here: all its link power is emission (NEE's), so no leaf gets a
 // lamp element as a source.
 TEST_F(Pass2Mixture, PureEmittersAreNoGatherSources) {
