@@ -130,9 +130,8 @@ void Pass1Solution::prepareQueries() {
 
 void Pass1Solution::buildCornerValues() { corners_ = computeCornerValues(); }
 
-Rgb Pass1Solution::smoothValue(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace,
+Rgb Pass1Solution::smoothValue(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1, float b2,
                                bool wantIrradiance) const {
-  const ElementId leaf = leafAt(triangle, b1, b2, frontFace);
   // A table built before later refinement has no slot for the new leaves: fall back to flat.
   if (!leaf.valid() || leaf.index() >= corners.offset.size() || corners.offset[leaf.index()] == kNoIndex)
     return wantIrradiance ? irradianceOf(leaf) : reflectedRadiosityOf(leaf);
@@ -148,21 +147,26 @@ Rgb Pass1Solution::smoothValue(const CornerValues& corners, uint32_t triangle, f
 }
 
 Rgb Pass1Solution::smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const {
-  return smoothValue(corners_, triangle, b1, b2, frontFace, false);
+  return smoothValue(corners_, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, false);
 }
 
 Rgb Pass1Solution::smoothIrradiance(uint32_t triangle, float b1, float b2, bool frontFace) const {
-  return smoothValue(corners_, triangle, b1, b2, frontFace, true);
+  return smoothValue(corners_, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, true);
 }
 
 Rgb Pass1Solution::smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
                                             bool frontFace) const {
-  return smoothValue(corners, triangle, b1, b2, frontFace, false);
+  return smoothValue(corners, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, false);
+}
+
+Rgb Pass1Solution::smoothReflectedRadiosityAt(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1,
+                                              float b2) const {
+  return smoothValue(corners, leaf, triangle, b1, b2, false);
 }
 
 Rgb Pass1Solution::smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2,
                                     bool frontFace) const {
-  return smoothValue(corners, triangle, b1, b2, frontFace, true);
+  return smoothValue(corners, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, true);
 }
 
 uint64_t hashSceneForPass1(const RenderScene& scene) {

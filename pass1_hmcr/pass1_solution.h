@@ -88,6 +88,9 @@ class Pass1Solution {
   Rgb smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
                                bool frontFace) const;
   Rgb smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace) const;
+  // The same for a caller that already holds the point's leaf (leafAt of the same point).
+  Rgb smoothReflectedRadiosityAt(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1,
+                                 float b2) const;
 
   // Links arriving at `leaf`, its ancestor elements and its ancestor clusters.
   void linksArriving(ElementId leaf, std::vector<LinkView>& out) const;
@@ -106,7 +109,7 @@ class Pass1Solution {
   void prepareQueries();
 
  private:
-  Rgb smoothValue(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace,
+  Rgb smoothValue(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1, float b2,
                   bool wantIrradiance) const;
   std::vector<double> clusterAreaPrefix_;  // over hierarchy.clusterPatchOrder()
   CornerValues corners_;  // built by buildCornerValues()

@@ -222,18 +222,21 @@ void GatherMixture::buildCornerValues() {
   for (uint32_t e = 0; e < count; ++e) {  // parents come before their children
     const SurfaceElement& element = h.elements()[e];
     root[e] = element.parent == kNoIndex ? e : root[element.parent];
-    if (!element.isLeaf() || e >= corners_.offset.size() || corners_.offset[e] == kNoIndex) continue;
+    if (!element.isLeaf() || corners_.offset[e] == kNoIndex) continue;
     const int n = h.patches()[element.patch].isQuad ? 4 : 3;
     Rgb mean(0.0f);
     for (int k = 0; k < n; ++k) mean += corners_.radiosity[corners_.offset[e] + uint32_t(k)];
     flat[root[e]] += solution_->reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * element.area;
     smooth[root[e]] += mean * (element.area / float(n));
   }
-  smoothScale_.assign(count, Rgb(1.0f));
+  // The interpolation is linear in a leaf's own corner slots: scaling them scales its reads.
   for (uint32_t e = 0; e < count; ++e) {
+    if (corners_.offset[e] == kNoIndex) continue;
     const Rgb& f = flat[root[e]];
     const Rgb& m = smooth[root[e]];
-    smoothScale_[e] = Rgb(m.x > 0 ? f.x / m.x : 1.0f, m.y > 0 ? f.y / m.y : 1.0f, m.z > 0 ? f.z / m.z : 1.0f);
+    const Rgb scale(m.x > 0 ? f.x / m.x : 1.0f, m.y > 0 ? f.y / m.y : 1.0f, m.z > 0 ? f.z / m.z : 1.0f);
+    const int n = h.patches()[h.elements()[e].patch].isQuad ? 4 : 3;
+    for (int k = 0; k < n; ++k) corners_.radiosity[corners_.offset[e] + uint32_t(k)] *= scale;
   }
 }
 

@@ -164,16 +164,13 @@ class GatherMixture {
 
   // Corner values of the solution for a smooth (interpolated) first-pass radiosity at gather
   // hits (Pass2Settings::smoothGather); null until built.
+  // The reflected radiosity in them is scaled per patch side so that smooth reads keep that
+  // side's energy (the area integral of the flat values over that of the interpolation, which
+  // averages each leaf's corners, not its value). Unscaled, the interpolation averaged lower
+  // on the kitchen (final's bias -0.23% smooth, -0.07% flat); a factor per leaf would bring
+  // back the leaves' noise that smooth reads remove.
   void buildCornerValues();
   const CornerValues* cornerValues() const { return corners_.empty() ? nullptr : &corners_; }
-  // Per element: the factor that makes smooth reads keep its patch side's energy, the area
-  // integral of the flat values over that of the interpolation. The interpolation alone
-  // averaged lower on the kitchen (final's bias -0.23% smooth, -0.07% flat); a factor per
-  // leaf would bring back the leaves' noise that smooth reads remove. 1 without corners.
-  Rgb smoothScale(ElementId leaf) const {
-    return leaf.valid() && leaf.index() < smoothScale_.size() ? smoothScale_[leaf.index()] : Rgb(1.0f);
-  }
-
   size_t entryCount() const { return entries_.size(); }
   size_t bytesUsed() const;
 
@@ -201,7 +198,6 @@ class GatherMixture {
   std::vector<ElementId> elementUp_, clusterUp_;      // nearest strict ancestor with entries
   std::vector<MixtureEntry> entries_;
   CornerValues corners_;
-  std::vector<Rgb> smoothScale_;
 };
 
 }  // namespace twopass

@@ -40,9 +40,7 @@ float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, Eleme
 Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const {
   if (!onDiffusePatch(target)) return Rgb(0.0f);
   const CornerValues* corners = mixture_.cornerValues();
-  const Rgb reflected = corners ? solution_.smoothReflectedRadiosity(*corners, point.triangle, hit.b1, hit.b2,
-                                                                     point.frontFace) *
-                                      mixture_.smoothScale(target)
+  const Rgb reflected = corners ? solution_.smoothReflectedRadiosityAt(*corners, target, point.triangle, hit.b1, hit.b2)
                                 : solution_.reflectedRadiosityOf(target);
   return reflected * kInvPi;
 }

@@ -84,7 +84,7 @@ struct Pass2Settings {
   // interpolation read darker than the flat values: kitchen, 1M, 256 spp: flat 0.00155 /
   // -0.07%, smooth 0.00157 / -0.23%; 60k, 128 spp: flat 0.00432 / -0.03%, smooth 0.00365 /
   // -0.67%. So smooth reads are scaled per patch side to keep its energy
-  // (GatherMixture::smoothScale): 1M 0.00156 / -0.09%, 60k 0.00356 / -0.16%; Cornell box
+  // (GatherMixture::buildCornerValues): 1M 0.00156 / -0.09%, 60k 0.00356 / -0.16%; Cornell box
   // bias -0.12% -> -0.06%, office -0.39% -> -0.22%, relative MSE unchanged. Keeping each
   // leaf's own energy instead (an offset per leaf) was as noisy as flat: 60k 0.00436 / +0.03%.
   bool smoothGather = true;

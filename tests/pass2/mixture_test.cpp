@@ -201,22 +201,25 @@ TEST_F(Pass2Mixture, LeafLookupMatchesTheSolutions) {
 TEST_F(Pass2Mixture, ScaledSmoothReadsKeepEachPatchSidesEnergy) {
   GatherMixture mixture(*solution_);
   mixture.buildCornerValues();
-  const CornerValues& corners = *mixture.cornerValues();
+  const CornerValues& scaledCorners = *mixture.cornerValues();
+  const CornerValues unscaledCorners = solution_->computeCornerValues();
   const ElementHierarchy& h = solution_->hierarchy;
   const size_t count = h.elements().size();
   std::vector<uint32_t> root(count);
   std::vector<Vec3> flat(count, Vec3(0.0f)), scaled(count, Vec3(0.0f)), unscaled(count, Vec3(0.0f));
+  auto cornerMean = [&](const CornerValues& corners, uint32_t e, int n) {
+    Vec3 mean(0.0f);
+    for (int k = 0; k < n; ++k) mean += corners.radiosity[corners.offset[e] + uint32_t(k)] / float(n);
+    return mean;
+  };
   for (uint32_t e = 0; e < count; ++e) {
     const SurfaceElement& element = h.elements()[e];
     root[e] = element.parent == kNoIndex ? e : root[element.parent];
-    if (!element.isLeaf() || corners.offset[e] == kNoIndex) continue;
+    if (!element.isLeaf() || scaledCorners.offset[e] == kNoIndex) continue;
     const int n = h.patches()[element.patch].isQuad ? 4 : 3;
-    Vec3 mean(0.0f);
-    for (int k = 0; k < n; ++k) mean += corners.radiosity[corners.offset[e] + uint32_t(k)] / float(n);
-    const ElementId id = ElementId::make(ElementKind::Surface, e);
-    flat[root[e]] += solution_->reflectedRadiosityOf(id) * element.area;
-    scaled[root[e]] += mean * mixture.smoothScale(id) * element.area;
-    unscaled[root[e]] += mean * element.area;
+    flat[root[e]] += solution_->reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)) * element.area;
+    scaled[root[e]] += cornerMean(scaledCorners, e, n) * element.area;
+    unscaled[root[e]] += cornerMean(unscaledCorners, e, n) * element.area;
   }
   int trees = 0, differing = 0;
   for (uint32_t e = 0; e < count; ++e) {
