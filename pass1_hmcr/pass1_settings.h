@@ -51,7 +51,8 @@ struct Pass1Settings {
   // what was left unshot, so that light stays missing. At 1% the kitchen's `final` indirect
   // light came out 2.7% (red) to 1.6% (blue) below `guided`'s, and the closed furnace's mean
   // -0.15% (rho 0.5) and -0.84% (rho 0.9); at 0.1% 1.2% to 1.1%, -0.02% and -0.08%, and the
-  // 1M-triangle country kitchen's pass 1 takes about 0.5 s more (16 iterations instead of 10).
+  // 1M-triangle country kitchen's pass 1 took about 0.5 s more (16 iterations instead of 10;
+  // each iteration's bookkeeping has since become cheaper, see active_sets.h).
   double incrementalUnshotFraction = 0.001;
   uint32_t maxIterations = 200;
 
