@@ -65,12 +65,15 @@ struct MixtureEntry {
 };
 
 // The mixture at one gathering point: the receivers of its chain that hold entries.
+// Filled by GatherMixture::sourcesAt at every gathering point: the receivers carry no
+// default initializers so that a GatherSources on the stack is not zeroed every sample.
 struct GatherSources {
   static constexpr int kMaxReceivers = 96;
   struct Receiver {
-    uint32_t first = 0, count = 0;  // entries in GatherMixture
-    float probability = 0;          // P_R
-    float cdf = 0;
+    uint32_t first, count;  // entries in GatherMixture
+    float probability;      // P_R
+    float cdf;
+    uint32_t specularFirst, specularCount;  // its mirror and glass sources (specularOf)
   };
   std::array<Receiver, kMaxReceivers> receivers;
   int count = 0;
@@ -82,9 +85,12 @@ struct GatherSources {
 // their sources, which gather rays then give zero weight so nothing is counted twice.
 struct LinkStandIns {
   static constexpr int kMaxStandIns = 32;
+  struct Region {
+    uint32_t first, second;  // leaf-number interval [first, second); not zeroed per sample
+  };
   Rgb irradiance{0.0f};  // W/m^2 at the receiving leaf
   int count = 0;
-  std::array<std::pair<uint32_t, uint32_t>, kMaxStandIns> regions;  // leaf-number intervals
+  std::array<Region, kMaxStandIns> regions;
   std::array<float, kMaxStandIns> power;  // reflected power of each region's source
 };
 
@@ -98,16 +104,40 @@ class GatherMixture {
   // The mixture at a leaf (invalid leaf: empty, the gather samples the cosine lobe only).
   void sourcesAt(ElementId leaf, GatherSources& out) const;
 
-  // The entries of one receiver (element or cluster), sorted by source id.
+  // The entries of one receiver (element or cluster), sorted by region (regionBegin, then
+  // outer regions first).
   std::span<const MixtureEntry> entriesOf(ElementId receiver) const;
   std::span<const MixtureEntry> entriesOf(const GatherSources::Receiver& receiver) const {
     return {entries_.data() + receiver.first, receiver.count};
   }
-  // Every receiver's entries, one after the other (a receiver's `first` indexes into them).
-  std::span<const MixtureEntry> allEntries() const { return entries_; }
+  // A receiver's entries whose source is a mirror or glass patch, compact (the mirror light
+  // reads them at every gathering point).
+  struct SpecularEntry {
+    uint32_t patch;     // the source's patch
+    float probability;  // P_{R,S}
+  };
+  std::span<const SpecularEntry> specularOf(const GatherSources::Receiver& receiver) const {
+    return {specular_.data() + receiver.specularFirst, receiver.specularCount};
+  }
 
   // The BSDF share of the mixture actually used: alpha, or 1 without links.
   static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }
+
+  // Pass 1's values at an element as pass 2 reads them, from one compact record (see
+  // ElementRecord). Invalid or non-surface ids read as off any diffuse patch, black, area 0.
+  bool onDiffusePatch(ElementId e) const { return recordOf(e).diffuse != 0; }
+  Rgb radiosityOf(ElementId e) const { return recordOf(e).radiosity; }
+  // B_r: zero off diffuse patches and where pass 1's value is not finite.
+  Rgb reflectedRadiosityOf(ElementId e) const { return recordOf(e).reflected; }
+  float areaOf(ElementId e) const { return recordOf(e).area; }
+  // Starts loading an element's record (no effect on results).
+  void prefetch(ElementId e) const {
+    if (e.valid() && e.kind() == ElementKind::Surface && e.index() < elementRecords_.size())
+      __builtin_prefetch(&elementRecords_[e.index()]);
+  }
+  // Starts loading what sourcesAt and the link pdf read next at a leaf whose record is at
+  // hand: the next receiver up its chain, and the first entries of the leaf's own.
+  void prefetchChain(ElementId leaf) const;
 
   // The entry chosen by u in [0, 1) (receiver by P_R, then entry by P_{R,S}).
   const MixtureEntry& pick(const GatherSources& sources, float u) const;
@@ -127,8 +157,8 @@ class GatherMixture {
   // Solid-angle link pdf for a first hit at `hitLeaf`, `distance` away, |cos| at the hit.
   float linkPdf(const GatherSources& sources, ElementId hitLeaf, float distance, float absCosHit) const;
 
-  // Pass1Solution::leafAt through a compact copy of the element trees' child links (4 bytes
-  // per element instead of a 44-byte SurfaceElement per level of the descent): the same leaf.
+  // Pass1Solution::leafAt through a compact copy of the element trees' child links (an 8-byte
+  // TreeNode per element instead of a 44-byte SurfaceElement per level): the same leaf.
   ElementId leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
 
   // What a gather ray's first hit is for the pdf: the leaf on a diffuse surface, the patch's
@@ -175,9 +205,50 @@ class GatherMixture {
   size_t bytesUsed() const;
 
  private:
+  // Reflected shares below this are float rounding of B - E (a float holds ~7 digits).
+  static constexpr float kNegligibleShare = 1e-5f;
   struct Region {
     uint32_t begin = 0, end = 0;
   };
+  // A receiver's entries and the next receiver up its chain, in 24 bytes.
+  struct ReceiverRecord {
+    ElementId up;        // nearest strict ancestor holding entries
+    float weight = 0;    // total link weight; 0: no entries
+    uint32_t first = 0;  // into entries_
+    uint32_t count = 0;
+    uint32_t specularFirst = 0;  // into specular_
+    uint32_t specularCount = 0;
+  };
+  static_assert(sizeof(ReceiverRecord) == 24);
+  // What a gather vertex reads of an element, in one cache line: the hit's leaf is read for
+  // the link pdf, the roulette and then as the next gathering point. Its first read is a
+  // cache miss either way; from five arrays and the 44-byte SurfaceElement the other reads
+  // were misses too. With the compact tables below, guided on the kitchen is ~7% faster.
+  struct alignas(64) ElementRecord {
+    Rgb radiosity{0.0f};           // B, emission included
+    Rgb reflected{0.0f};           // B_r; zero off diffuse patches and where not finite
+    uint32_t leafNumber : 31 = 0;  // the element's first leaf number (its own, for a leaf)
+    uint32_t diffuse : 1 = 0;      // on a diffuse patch (not mirror or glass)
+    float area = 0;
+    ReceiverRecord receiver;       // its own entries and the next receiver up
+  };
+  static_assert(sizeof(ElementRecord) == 64);
+  // What areaDensityAt reads of an entry (16 bytes of its 44): it scans every entry of the
+  // chain (46 on average on the kitchen) for the few whose region holds the hit.
+  struct EntryBounds {
+    uint32_t begin, end;  // the source's leaf numbers
+    float powerDensity;   // P_{R,S} / Phi_r(S): times B_r(z), the area density at z
+    float areaDensity;    // P_{R,S} / A_S for mirror and glass sources, else 0
+  };
+  const ElementRecord& recordOf(ElementId e) const {
+    static constexpr ElementRecord kNone{};
+    return e.valid() && e.kind() == ElementKind::Surface && e.index() < elementRecords_.size()
+               ? elementRecords_[e.index()]
+               : kNone;
+  }
+  const ReceiverRecord& receiverOf(ElementId id) const {
+    return id.kind() == ElementKind::Surface ? elementRecords_[id.index()].receiver : clusterReceivers_[id.index()];
+  }
   Region regionOf(ElementId id) const;
   float reflectedShare(ElementId source) const;
   bool isSpecularSource(ElementId source) const;
@@ -185,18 +256,25 @@ class GatherMixture {
   void sumPowers();
   void buildEntries();
   void linkReceivers();
+  void buildRecords();
 
   const Pass1Solution* solution_;
-  std::vector<uint32_t> firstChild_;  // per element: SurfaceElement::firstChild
+  // Per element, what the descents read: leafAt by position, samplePoint by power. Four
+  // siblings' nodes share one cache line, so a level costs one miss.
+  struct TreeNode {
+    uint32_t firstChild = kNoIndex;  // SurfaceElement::firstChild
+    float power = 0;                 // reflected power of the subtree (luminance, W)
+  };
+  std::vector<TreeNode> nodes_;
   std::vector<Region> elementRegion_, clusterRegion_;
-  std::vector<float> elementPower_;          // subtree reflected power per element
   std::vector<double> clusterPowerPrefix_;   // over clusterPatchOrder: front-root powers
   std::vector<float> clusterShare_;          // reflected / total radiosity per cluster
-  // Entries of receiver element e: [elementOffset_[e], elementOffset_[e + 1]); clusters alike.
-  std::vector<uint32_t> elementOffset_, clusterOffset_;
-  std::vector<float> elementWeight_, clusterWeight_;  // total link weight per receiver
-  std::vector<ElementId> elementUp_, clusterUp_;      // nearest strict ancestor with entries
+  std::vector<ReceiverRecord> clusterReceivers_;
+  std::vector<ElementRecord> elementRecords_;
   std::vector<MixtureEntry> entries_;
+  std::vector<EntryBounds> bounds_;  // per entry, as entries_
+  std::vector<float> cdf_;           // per entry: MixtureEntry::cdf
+  std::vector<SpecularEntry> specular_;
   CornerValues corners_;
 };
 

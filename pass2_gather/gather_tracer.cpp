@@ -41,7 +41,7 @@ Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit,
   if (!onDiffusePatch(target)) return Rgb(0.0f);
   const CornerValues* corners = mixture_.cornerValues();
   const Rgb reflected = corners ? solution_.smoothReflectedRadiosityAt(*corners, target, point.triangle, hit.b1, hit.b2)
-                                : solution_.reflectedRadiosityOf(target);
+                                : mixture_.reflectedRadiosityOf(target);
   return reflected * kInvPi;
 }
 
@@ -72,9 +72,13 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
   const std::optional<Hit> hit = scene_.intersect(step->next);
   if (!hit) return false;  // no environment light
   step->hit = *hit;
-  step->point = scene_.surfacePoint(step->next, *hit);
   // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
-  step->target = mixture_.targetAt(step->point.triangle, hit->b1, hit->b2, step->point.frontFace);
+  // Found before the surface point is filled in, so that the fetch of its record (a cache
+  // miss, read by the pdf below and by the next vertex) overlaps that work.
+  const bool frontFace = dot(direction, scene_.triangleNormal(hit->triangle)) < 0.0f;
+  step->target = mixture_.targetAt(hit->triangle, hit->b1, hit->b2, frontFace);
+  mixture_.prefetch(step->target);
+  step->point = scene_.surfacePoint(step->next, *hit);
   if (linkSample) {
     // The link sample is the point `target` in `targetLeaf`: if anything else is hit
     // first, the sample is a hidden point and contributes nothing (gather_mixture.h).
@@ -84,6 +88,7 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
   step->pdf = gatherPdf(sources, bsdf.pdf(wo, direction), step->target, hit->t,
                         std::fabs(dot(step->point.geometricNormal, direction)));
   if (!(step->pdf > 0.0f) || !std::isfinite(step->pdf)) return false;
+  mixture_.prefetchChain(step->target);  // the next gathering point's mixture
   step->weight = f / step->pdf;
   return true;
 }
@@ -179,11 +184,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     known.reset();
     if (diffuse && diffuseVertices == 0) {
       out.albedo = albedoTint * baseColor;
-      out.firstPass = throughput * solution_.radiosityOf(leaf) * kInvPi;
+      out.firstPass = throughput * mixture_.radiosityOf(leaf) * kInvPi;
       pixelEstimate = luminance(out.firstPass);
     }
     if (diffuse && diffuseVertices > 0 && settings_.mode == GatherMode::Final) {
-      const float elementSize = leaf.valid() ? std::sqrt(solution_.sourceArea(leaf)) : 0.0f;
+      const float elementSize = leaf.valid() ? std::sqrt(mixture_.areaOf(leaf)) : 0.0f;
       if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
         addLight(throughput * firstPassRadianceAt(point, *hit, leaf), false);
@@ -258,10 +263,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // in final mode after short rays (a long one just reads the element: nothing to save).
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
-           nextHit.t < settings_.shortRayFactor * std::sqrt(solution_.sourceArea(nextLeaf)))) {
-        expectedContribution = luminance(throughput * solution_.radiosityOf(nextLeaf)) * kInvPi;
+           nextHit.t < settings_.shortRayFactor * std::sqrt(mixture_.areaOf(nextLeaf)))) {
+        expectedContribution = luminance(throughput * mixture_.radiosityOf(nextLeaf)) * kInvPi;
         if (settings_.rouletteControlVariate)
-          rouletteControl = throughput * solution_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
+          rouletteControl = throughput * mixture_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
       }
       afterSpecular = false;
       previousPdf = pdf;

@@ -76,9 +76,7 @@ class GatherTracer {
   // reads it; zero off diffuse surfaces (mirror, glass) and outside the hierarchy.
   Rgb firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const;
   // Whether a targetAt result is an element of a diffuse patch (mirror / glass targets are not).
-  bool onDiffusePatch(ElementId target) const {
-    return target.valid() && solution_.hierarchy.patches()[solution_.hierarchy.elements()[target.index()].patch].diffuse;
-  }
+  bool onDiffusePatch(ElementId target) const { return mixture_.onDiffusePatch(target); }
   // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against
   // the gather: f x reflectance x L x weight / pdf, to be multiplied by the throughput.
   Rgb lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,

@@ -16,15 +16,6 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
   const std::vector<Patch>& patches = mixture_.solution().hierarchy.patches();
   planar_.assign(patches.size(), 0);
   for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = exactlyPlanar(p) ? 1 : 0;
-  const std::span<const MixtureEntry> entries = mixture_.allEntries();
-  const std::vector<SurfaceElement>& elements = mixture_.solution().hierarchy.elements();
-  nextMirrorEntry_.assign(entries.size() + 1, uint32_t(entries.size()));
-  for (size_t i = entries.size(); i-- > 0;) {
-    const MixtureEntry& m = entries[i];
-    // Only specular sources have a uniform density (inverseArea); of those, planar mirrors.
-    const bool mirror = m.inverseArea > 0 && planar_[elements[m.source.index()].patch];
-    nextMirrorEntry_[i] = mirror ? uint32_t(i) : nextMirrorEntry_[i + 1];
-  }
 }
 
 bool MirrorLight::exactlyPlanar(uint32_t patch) const {
@@ -47,20 +38,16 @@ bool MirrorLight::exactlyPlanar(uint32_t patch) const {
 void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, MirrorChoice& out) const {
   out.count = 0;
   out.total = 0;
-  const ElementHierarchy& h = mixture_.solution().hierarchy;
   float total = 0;
-  const std::span<const MixtureEntry> entries = mixture_.allEntries();
   for (int r = 0; r < sources.count; ++r) {
     const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
-    const uint32_t end = receiver.first + receiver.count;
-    for (uint32_t i = nextMirrorEntry_[receiver.first]; i < end; i = nextMirrorEntry_[i + 1]) {
-      const MixtureEntry& m = entries[i];
-      const uint32_t patch = h.elements()[m.source.index()].patch;
+    for (const GatherMixture::SpecularEntry& m : mixture_.specularOf(receiver)) {
+      if (!planar_[m.patch]) continue;
       int slot = 0;
-      while (slot < out.count && out.patch[size_t(slot)] != patch) ++slot;
+      while (slot < out.count && out.patch[size_t(slot)] != m.patch) ++slot;
       if (slot == out.count) {
         if (out.count == MirrorChoice::kMaxMirrors) continue;  // the list defines the choice: still exact
-        out.patch[size_t(out.count)] = patch;
+        out.patch[size_t(out.count)] = m.patch;
         out.probability[size_t(out.count++)] = 0.0f;
       }
       const float p = receiver.probability * m.probability;

@@ -95,10 +95,6 @@ class MirrorLight {
   const LightSampler& lights_;
   const GatherMixture& mixture_;
   std::vector<uint8_t> planar_;  // per patch: a mirror patch that qualifies
-  // Per mixture entry i: the first entry at or after i whose source is a planar mirror (the
-  // entry count if none), so choicesAt skips the other entries (on the kitchen, 7 of a
-  // gathering point's 33 entries are specular).
-  std::vector<uint32_t> nextMirrorEntry_;
 };
 
 }  // namespace twopass
