@@ -256,6 +256,49 @@ TEST_F(Pass2Mixture, PureEmittersAreNoGatherSources) {
   EXPECT_GT(entries, 100u);
 }
 
+// The link pdf's area density stops scanning a receiver's entries at the first region that
+// begins after the hit (they are sorted by region): it must equal the plain sum over every
+// entry of the chain whose source contains the hit, for gathering points and hits all over
+// the box, both sides. The compact record values must be the solution's.
+TEST_F(Pass2Mixture, LinkDensityEqualsTheSumOverEveryEntryOfTheChain) {
+  const GatherMixture mixture(*solution_);
+  const auto& elements = solution_->hierarchy.elements();
+  std::vector<ElementId> leaves;
+  for (uint32_t e = 0; e < elements.size(); ++e)
+    if (elements[e].isLeaf() && solution_->hierarchy.patches()[elements[e].patch].diffuse)
+      leaves.push_back(ElementId::make(ElementKind::Surface, e));
+  ASSERT_GT(leaves.size(), 500u);
+  size_t checked = 0, nonZero = 0;
+  GatherSources sources;
+  for (size_t i = 0; i < leaves.size(); i += 7) {
+    mixture.sourcesAt(leaves[i], sources);
+    for (int r = 0; r < sources.count; ++r) {
+      const std::span<const MixtureEntry> entries = mixture.entriesOf(sources.receivers[size_t(r)]);
+      for (size_t k = 1; k < entries.size(); ++k) ASSERT_LE(entries[k - 1].regionBegin, entries[k].regionBegin);
+    }
+    for (size_t j = 0; j < leaves.size(); j += 5) {
+      const ElementId hit = leaves[j];
+      const float radiosity = luminance(solution_->reflectedRadiosityOf(hit));
+      double expected = 0;
+      for (int r = 0; r < sources.count; ++r) {
+        double sum = 0;
+        for (const MixtureEntry& m : mixture.entriesOf(sources.receivers[size_t(r)]))
+          if (mixture.contains(m.source, hit)) sum += double(m.probability) * (m.inversePower * radiosity + m.inverseArea);
+        expected += sources.receivers[size_t(r)].probability * sum;
+      }
+      const float density = mixture.areaDensityAt(sources, hit);
+      ASSERT_NEAR(density, expected, 1e-4 * expected + 1e-12) << "gathering leaf " << i << ", hit leaf " << j;
+      ++checked;
+      if (expected > 0) ++nonZero;
+    }
+    const ElementId leaf = leaves[i];
+    EXPECT_EQ(mixture.radiosityOf(leaf), solution_->radiosityOf(leaf));
+    EXPECT_EQ(mixture.areaOf(leaf), solution_->sourceArea(leaf));
+    EXPECT_TRUE(mixture.onDiffusePatch(leaf));
+  }
+  EXPECT_GT(nonZero, checked / 10) << "of " << checked;
+}
+
 // Points of a source are drawn in proportion to pass 1's reflected radiosity: over many
 // samples of the largest cluster and of a refined patch, each leaf's share of the samples
 // matches B_r(leaf) A(leaf) / Phi_r(source), and the area density the pdf uses at a leaf
