@@ -1,6 +1,7 @@
 #include "pass1_hmcr/element_hierarchy.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "core/rng.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "scene/render_scene.h"
 
@@ -57,21 +59,26 @@ uint32_t floatBits(float f) {
 }
 
 // Welds vertices with bit-identical positions, so meshes that repeat vertices per face
-// still expose their shared edges.
+// still expose their shared edges: welded[i] is the lowest index with i's position bits.
+// One pass over a hash table in index order (the first index seen of a position is its
+// lowest); a sort of the 1M-triangle country kitchen's vertices took 0.4 s.
 std::vector<uint32_t> weldVertices(const std::vector<Vec3>& positions) {
-  std::vector<uint32_t> order(positions.size());
-  std::iota(order.begin(), order.end(), 0u);
   auto key = [&](uint32_t i) {
     const Vec3& p = positions[i];
     return std::array<uint32_t, 3>{floatBits(p.x), floatBits(p.y), floatBits(p.z)};
   };
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    const auto ka = key(a), kb = key(b);
-    return ka != kb ? ka < kb : a < b;
-  });
+  size_t tableSize = 16;
+  while (tableSize < 2 * positions.size()) tableSize *= 2;
+  const size_t mask = tableSize - 1;
+  std::vector<uint32_t> table(tableSize, kNoIndex);
   std::vector<uint32_t> welded(positions.size());
-  for (size_t i = 0; i < order.size(); ++i)
-    welded[order[i]] = (i > 0 && key(order[i]) == key(order[i - 1])) ? welded[order[i - 1]] : order[i];
+  for (uint32_t i = 0; i < positions.size(); ++i) {
+    const auto k = key(i);
+    size_t slot = size_t(mix64(mix64((uint64_t(k[0]) << 32) | k[1]) ^ k[2])) & mask;
+    while (table[slot] != kNoIndex && key(table[slot]) != k) slot = (slot + 1) & mask;
+    if (table[slot] == kNoIndex) table[slot] = i;
+    welded[i] = table[slot];
+  }
   return welded;
 }
 
@@ -147,7 +154,9 @@ void ElementHierarchy::buildPatches(const RenderScene& scene) {
       const uint64_t a = vertexOf(t, k), b = vertexOf(t, (k + 1) % 3);
       edges.push_back({(std::min(a, b) << 32) | std::max(a, b), uint32_t(t), uint8_t(k)});
     }
-  std::sort(edges.begin(), edges.end(), [](const EdgeEntry& x, const EdgeEntry& y) {
+  // Only edges shared by exactly two entries link, symmetrically, so the order within an
+  // equal key (ties of a degenerate triangle with itself included) cannot change the result.
+  tbb::parallel_sort(edges.begin(), edges.end(), [](const EdgeEntry& x, const EdgeEntry& y) {
     return x.key != y.key ? x.key < y.key : x.triangle < y.triangle;
   });
   // neighbour[3t + k]: the unique other triangle on edge k of t (kNoIndex if not unique).
@@ -164,65 +173,83 @@ void ElementHierarchy::buildPatches(const RenderScene& scene) {
   edges.clear();
   edges.shrink_to_fit();
 
-  patches_.clear();
-  triangleToPatch_.assign(triangleCount, kNoIndex);
+  // Bit k of quadEdges[t]: edge k of t is the diagonal of a parallelogram with its neighbour
+  // (a pure function of the geometry, so in parallel). Only the greedy pairing below, which
+  // takes each triangle's first such edge whose neighbour is still free, is serial.
   auto position = [&](size_t t, int k) { return g.positions[g.indices[3 * t + size_t(k)]]; };
+  std::vector<uint8_t> quadEdges(triangleCount, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, triangleCount, 4096), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t t = range.begin(); t < range.end(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t n = neighbour[3 * t + size_t(k)];
+        if (n == kNoIndex || n == t || g.materialIds[n] != g.materialIds[t]) continue;
+        if (dot(scene.triangleNormal(n), scene.triangleNormal(uint32_t(t))) < 0.99999f) continue;
+        const Vec3 a = position(t, k), b = position(t, (k + 1) % 3), c = position(t, (k + 2) % 3);
+        // The neighbour's vertex not on the shared edge.
+        int opposite = -1;
+        for (int m = 0; m < 3; ++m) {
+          const uint32_t w = welded[g.indices[3 * size_t(n) + size_t(m)]];
+          if (w != vertexOf(t, k) && w != vertexOf(t, (k + 1) % 3)) opposite = m;
+        }
+        if (opposite < 0) continue;
+        const Vec3 d = g.positions[g.indices[3 * size_t(n) + size_t(opposite)]];
+        const float size = std::max(length(a - b), std::max(length(c - a), length(c - b)));
+        if (!(length(c + d - a - b) > 1e-5f * size)) quadEdges[t] |= uint8_t(1u << k);
+      }
+  });
+  // Patches in order of their first triangle; diagonal[p]: the edge of it shared with the
+  // second triangle, -1 for a single triangle.
+  triangleToPatch_.assign(triangleCount, kNoIndex);
+  std::vector<uint32_t> first;
+  std::vector<int8_t> diagonal;
+  first.reserve(triangleCount);
+  diagonal.reserve(triangleCount);
   for (size_t t = 0; t < triangleCount; ++t) {
     if (triangleToPatch_[t] != kNoIndex) continue;
-    Patch patch;
-    patch.material = g.materialIds[t];
-    patch.normal = scene.triangleNormal(uint32_t(t));
-    patch.triangles[0] = uint32_t(t);
-    // Try each edge as the diagonal of a parallelogram with its neighbour.
-    for (int k = 0; k < 3 && !patch.isQuad; ++k) {
-      const uint32_t n = neighbour[3 * t + size_t(k)];
-      if (n == kNoIndex || triangleToPatch_[n] != kNoIndex || n == t) continue;
-      if (g.materialIds[n] != g.materialIds[t]) continue;
-      if (dot(scene.triangleNormal(n), patch.normal) < 0.99999f) continue;
-      const Vec3 a = position(t, k), b = position(t, (k + 1) % 3), c = position(t, (k + 2) % 3);
-      // The neighbour's vertex not on the shared edge.
-      int opposite = -1;
-      for (int m = 0; m < 3; ++m) {
-        const uint32_t w = welded[g.indices[3 * size_t(n) + size_t(m)]];
-        if (w != vertexOf(t, k) && w != vertexOf(t, (k + 1) % 3)) opposite = m;
+    const uint32_t index = uint32_t(first.size());
+    int8_t edge = -1;
+    for (int k = 0; k < 3 && edge < 0; ++k)
+      if ((quadEdges[t] >> k & 1) && triangleToPatch_[neighbour[3 * t + size_t(k)]] == kNoIndex) {
+        edge = int8_t(k);
+        triangleToPatch_[neighbour[3 * t + size_t(k)]] = index;
       }
-      if (opposite < 0) continue;
-      const Vec3 d = g.positions[g.indices[3 * size_t(n) + size_t(opposite)]];
-      const float size = std::max(length(a - b), std::max(length(c - a), length(c - b)));
-      if (length(c + d - a - b) > 1e-5f * size) continue;
-      patch.isQuad = true;
-      patch.triangles[1] = n;
-      patch.origin = c;
-      patch.edge1 = a - c;
-      patch.edge2 = b - c;
-    }
-    if (!patch.isQuad) {
-      patch.origin = position(t, 0);
-      patch.edge1 = position(t, 1) - patch.origin;
-      patch.edge2 = position(t, 2) - patch.origin;
-    }
-    if (dot(cross(patch.edge1, patch.edge2), patch.normal) < 0) std::swap(patch.edge1, patch.edge2);
-    patch.area = scene.triangleArea(uint32_t(t)) + (patch.isQuad ? scene.triangleArea(patch.triangles[1]) : 0.0f);
-
-    const Material& material = scene.description().materials[patch.material];
-    patch.diffuse = !material.isSpecular();
-    if (material.isEmissive()) {
-      patch.frontExitance = material.emission * kPi;
-      if (material.doubleSided) patch.backExitance = patch.frontExitance;
-    }
-    // Area-averaged albedo; textured patches get theirs below, in parallel.
-    if (patch.diffuse) patch.albedo = min(max(material.baseColor, Rgb(0.0f)), Rgb(1.0f));
-    const uint32_t index = uint32_t(patches_.size());
-    for (uint32_t tri : patch.triangles)
-      if (tri != kNoIndex) triangleToPatch_[tri] = index;
-    patches_.push_back(patch);
+    triangleToPatch_[t] = index;
+    first.push_back(uint32_t(t));
+    diagonal.push_back(edge);
   }
-  // A texture is averaged over the patch's footprint (textureAverage); independent per patch.
+  patches_.assign(first.size(), Patch{});
+  // Each patch from its triangles alone; textures averaged over its footprint (textureAverage).
   tbb::parallel_for(tbb::blocked_range<size_t>(0, patches_.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t p = range.begin(); p != range.end(); ++p) {
       Patch& patch = patches_[p];
+      const size_t t = first[p];
+      const int k = diagonal[p];
+      patch.material = g.materialIds[t];
+      patch.normal = scene.triangleNormal(uint32_t(t));
+      patch.triangles[0] = uint32_t(t);
+      if (k >= 0) {
+        patch.isQuad = true;
+        patch.triangles[1] = neighbour[3 * t + size_t(k)];
+        const Vec3 a = position(t, k), b = position(t, (k + 1) % 3), c = position(t, (k + 2) % 3);
+        patch.origin = c;
+        patch.edge1 = a - c;
+        patch.edge2 = b - c;
+      } else {
+        patch.origin = position(t, 0);
+        patch.edge1 = position(t, 1) - patch.origin;
+        patch.edge2 = position(t, 2) - patch.origin;
+      }
+      if (dot(cross(patch.edge1, patch.edge2), patch.normal) < 0) std::swap(patch.edge1, patch.edge2);
+      patch.area = scene.triangleArea(uint32_t(t)) + (patch.isQuad ? scene.triangleArea(patch.triangles[1]) : 0.0f);
       const Material& material = scene.description().materials[patch.material];
-      if (!patch.diffuse || material.baseColorTexture < 0) continue;
+      patch.diffuse = !material.isSpecular();
+      if (material.isEmissive()) {
+        patch.frontExitance = material.emission * kPi;
+        if (material.doubleSided) patch.backExitance = patch.frontExitance;
+      }
+      if (!patch.diffuse) continue;
+      patch.albedo = min(max(material.baseColor, Rgb(0.0f)), Rgb(1.0f));
+      if (material.baseColorTexture < 0) continue;
       Rgb sum{0.0f};
       float weight = 0;
       for (uint32_t tri : patch.triangles) {
@@ -267,25 +294,35 @@ void ElementHierarchy::buildClusters() {
   patchCluster_.assign(patches_.size(), kNoIndex);
   clusters_.push_back(Cluster{0, uint32_t(members.size()), kNoIndex, kNoIndex, 0, 0});
   // Breadth-first median splits on the longest axis of the centroid bounds; leaves keep
-  // up to four patches so a patch's cluster is a small neighbourhood.
+  // up to four patches so a patch's cluster is a small neighbourhood. One level at a time:
+  // its clusters split disjoint ranges of the order in parallel, then their children are
+  // appended in cluster order, the arena a serial breadth-first loop makes.
   constexpr uint32_t kLeafSize = 4;
-  for (uint32_t c = 0; c < clusters_.size(); ++c) {
-    const uint32_t first = clusters_[c].firstPatch, count = clusters_[c].patchCount;
-    if (count <= kLeafSize) continue;
-    Bounds3 bounds;
-    for (uint32_t i = first; i < first + count; ++i) bounds.extend(centroids[clusterPatchOrder_[i]]);
-    const Vec3 extent = bounds.diagonal();
-    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-    const uint32_t half = count / 2;
-    auto begin = clusterPatchOrder_.begin() + first;
-    std::nth_element(begin, begin + half, begin + count, [&](uint32_t a, uint32_t b) {
-      const float ca = centroids[a][axis], cb = centroids[b][axis];
-      return ca != cb ? ca < cb : a < b;
+  for (uint32_t levelBegin = 0; levelBegin < clusters_.size();) {
+    const uint32_t levelEnd = uint32_t(clusters_.size());
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(levelBegin, levelEnd), [&](const tbb::blocked_range<uint32_t>& range) {
+      for (uint32_t c = range.begin(); c < range.end(); ++c) {
+        const uint32_t first = clusters_[c].firstPatch, count = clusters_[c].patchCount;
+        if (count <= kLeafSize) continue;
+        Bounds3 bounds;
+        for (uint32_t i = first; i < first + count; ++i) bounds.extend(centroids[clusterPatchOrder_[i]]);
+        const Vec3 extent = bounds.diagonal();
+        const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+        auto begin = clusterPatchOrder_.begin() + first;
+        std::nth_element(begin, begin + count / 2, begin + count, [&](uint32_t a, uint32_t b) {
+          const float ca = centroids[a][axis], cb = centroids[b][axis];
+          return ca != cb ? ca < cb : a < b;
+        });
+      }
     });
-    const uint32_t child = uint32_t(clusters_.size());
-    clusters_[c].firstChild = child;
-    clusters_.push_back(Cluster{first, half, c, kNoIndex, 0, 0});
-    clusters_.push_back(Cluster{first + half, count - half, c, kNoIndex, 0, 0});
+    for (uint32_t c = levelBegin; c < levelEnd; ++c) {
+      const uint32_t first = clusters_[c].firstPatch, count = clusters_[c].patchCount, half = count / 2;
+      if (count <= kLeafSize) continue;
+      clusters_[c].firstChild = uint32_t(clusters_.size());
+      clusters_.push_back(Cluster{first, half, c, kNoIndex, 0, 0});
+      clusters_.push_back(Cluster{first + half, count - half, c, kNoIndex, 0, 0});
+    }
+    levelBegin = levelEnd;
   }
   // Areas and albedos bottom-up (children always follow their parent).
   for (uint32_t c = uint32_t(clusters_.size()); c-- > 0;) {

@@ -91,6 +91,12 @@ void Solver::rescanActivity() {
 
 void Solver::growState() {
   const size_t n = sol_.hierarchy.elements().size();
+  if (sol_.radiosity.capacity() < n) {  // once for all roots, not by doubling (1M on the country kitchen)
+    const size_t capacity = std::max(n, sol_.hierarchy.elements().capacity());
+    sol_.radiosity.reserve(capacity), sol_.irradiance.reserve(capacity), unshot_.reserve(capacity);
+    occluderAnchors_.reserve(capacity), received_.reserve(capacity), hits_.reserve(capacity);
+    splitMarks_.reserve(capacity), sourceMarks_.reserve(capacity);
+  }
   while (sol_.radiosity.size() < n) {
     const SurfaceElement& e = sol_.hierarchy.elements()[sol_.radiosity.size()];
     if (e.parent == kNoIndex) {  // a new root: starts with its own emission only

@@ -17,8 +17,10 @@ namespace {
 constexpr char kMagic[8] = {'T', 'W', 'O', 'P', 'A', 'S', 'S', '1'};
 constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8;
 
+constexpr uint64_t kChecksumSeed = 0x5eed'5011'7100'0001ull;
+
 uint64_t checksum(const unsigned char* data, size_t bytes) {
-  uint64_t h = 0x5eed'5011'7100'0001ull ^ bytes;
+  uint64_t h = kChecksumSeed ^ bytes;
   size_t i = 0;
   for (; i + 8 <= bytes; i += 8) {
     uint64_t w;
@@ -29,18 +31,55 @@ uint64_t checksum(const unsigned char* data, size_t bytes) {
   return h;
 }
 
-// Appends fields one by one (never whole structs: no padding bytes reach the file).
+// Appends fields one by one (never whole structs: no padding bytes reach the file). Without a
+// stream it only counts the bytes; with one it streams them through a small buffer and
+// computes checksum() on the fly. The country kitchen's payload is 191 MB: building it in one
+// growing vector cost about 1.4 s, mostly page faults.
 class Writer {
  public:
+  Writer() = default;  // counting only
+  // totalBytes: the payload size (checksum() is seeded with it).
+  Writer(std::ostream& out, uint64_t totalBytes) : out_(&out), hash_(kChecksumSeed ^ totalBytes), buffer_(kBufferBytes) {}
   template <typename T>
   void put(const T& value) {
     static_assert(std::is_arithmetic_v<T>);
-    const auto* p = reinterpret_cast<const unsigned char*>(&value);
-    bytes.insert(bytes.end(), p, p + sizeof(T));
+    size_ += sizeof(T);
+    if (!out_) return;
+    if (kBufferBytes - used_ < sizeof(T)) flush(false);
+    std::memcpy(buffer_.data() + used_, &value, sizeof(T));
+    used_ += sizeof(T);
   }
   void put(Vec3 v) { put(v.x), put(v.y), put(v.z); }
   void put(Vec2 v) { put(v.x), put(v.y); }
-  std::vector<unsigned char> bytes;
+  uint64_t size() const { return size_; }
+  // Writes what is buffered; returns the checksum of everything put.
+  uint64_t finish() {
+    if (out_) flush(true);
+    return hash_;
+  }
+
+ private:
+  static constexpr size_t kBufferBytes = size_t(1) << 20;
+  // Checksums and writes whole 8-byte words (all bytes when `last`), keeping the rest.
+  void flush(bool last) {
+    const size_t whole = used_ / 8 * 8;
+    for (size_t i = 0; i < whole; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, buffer_.data() + i, 8);
+      hash_ = mix64(hash_ ^ w);
+    }
+    if (last)
+      for (size_t i = whole; i < used_; ++i) hash_ = mix64(hash_ ^ buffer_[i]);
+    const size_t written = last ? used_ : whole;
+    out_->write(reinterpret_cast<const char*>(buffer_.data()), std::streamsize(written));
+    std::memmove(buffer_.data(), buffer_.data() + written, used_ - written);
+    used_ -= written;
+  }
+  std::ostream* out_ = nullptr;
+  uint64_t size_ = 0;
+  uint64_t hash_ = 0;
+  std::vector<unsigned char> buffer_;
+  size_t used_ = 0;
 };
 
 class Reader {
@@ -119,10 +158,7 @@ Pass1Statistics readStatistics(Reader& r) {
   return s;
 }
 
-}  // namespace
-
-void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
-  Writer w;
+void writePayload(Writer& w, const Pass1Solution& s) {
   w.put(s.sceneHash);
   writeSettings(w, s.settings);
   writeStatistics(w, s.statistics);
@@ -153,20 +189,32 @@ void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
   for (const Link& l : s.links.all()) {
     w.put(l.receiver.bits), w.put(l.source.bits), w.put(l.power), w.put(l.hits), w.put(l.flags);
   }
+}
 
-  Writer header;
-  for (char c : kMagic) header.put(c);
-  header.put(kSolutionFileVersion);
-  header.put(uint32_t(0));
-  header.put(uint64_t(w.bytes.size()));
-  header.put(checksum(w.bytes.data(), w.bytes.size()));
+}  // namespace
 
+void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
+  Writer counter;
+  writePayload(counter, s);
   const std::filesystem::path temporary = file.string() + ".partial";
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw SystemError(file.string() + ": cannot write the pass-1 solution");
-    out.write(reinterpret_cast<const char*>(header.bytes.data()), std::streamsize(header.bytes.size()));
-    out.write(reinterpret_cast<const char*>(w.bytes.data()), std::streamsize(w.bytes.size()));
+    // The header holds the checksum: a placeholder now, the real one after the payload.
+    unsigned char header[kHeaderBytes] = {};
+    out.write(reinterpret_cast<const char*>(header), std::streamsize(kHeaderBytes));
+    Writer w(out, counter.size());
+    writePayload(w, s);
+    const uint64_t sum = w.finish();
+    const uint32_t version = kSolutionFileVersion, reserved = 0;
+    const uint64_t payloadBytes = counter.size();
+    std::memcpy(header, kMagic, 8);
+    std::memcpy(header + 8, &version, 4);
+    std::memcpy(header + 12, &reserved, 4);
+    std::memcpy(header + 16, &payloadBytes, 8);
+    std::memcpy(header + 24, &sum, 8);
+    out.seekp(0);
+    out.write(reinterpret_cast<const char*>(header), std::streamsize(kHeaderBytes));
     if (!out) throw SystemError(file.string() + ": writing the pass-1 solution failed");
   }
   std::error_code error;
