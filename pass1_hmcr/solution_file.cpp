@@ -2,7 +2,6 @@
 
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -224,9 +223,16 @@ void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
 
 Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene) {
   const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(name + ": cannot open the pass-1 solution file");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One read into a buffer of the file's size: through istreambuf_iterator the country
+  // kitchen's 191 MB took about 1.5 s (a byte at a time into a vector that kept growing).
+  const std::streamoff fileBytes = in.tellg();
+  if (fileBytes < 0) throw InputError(name + ": cannot read the pass-1 solution file");
+  std::vector<unsigned char> bytes(static_cast<size_t>(fileBytes));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
+    throw InputError(name + ": cannot read the pass-1 solution file");
   Reader header(bytes.data(), bytes.size(), name);
   if (bytes.size() < kHeaderBytes) header.fail("truncated (no header)");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) header.fail("is not a twopass pass-1 solution (bad magic)");
