@@ -1,7 +1,7 @@
 file(GLOB bench_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
 foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
+  add_executable(${name} ${source} ${PROJECT_SOURCE_DIR}/core/huge_page_new.cpp)
   target_link_libraries(${name} PRIVATE twopass_gltf twopass_path_tracer twopass_pass1 benchmark::benchmark TBB::tbb)
   target_compile_definitions(${name} PRIVATE TWOPASS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
