@@ -259,9 +259,9 @@ void GatherMixture::standInsAt(const GatherSources& sources, Vec3 position, Vec3
 
 bool GatherMixture::inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) const {
   if (standIns.count == 0 || !hitLeaf.valid() || hitLeaf.kind() != ElementKind::Surface ||
-      hitLeaf.index() >= elementRegion_.size())
+      hitLeaf.index() >= elementRecords_.size())
     return false;
-  const uint32_t n = elementRegion_[hitLeaf.index()].begin;
+  const uint32_t n = elementRecords_[hitLeaf.index()].leafNumber;  // the record the pdf just read
   for (int i = 0; i < standIns.count; ++i)
     if (standIns.regions[size_t(i)].first <= n && n < standIns.regions[size_t(i)].second) return true;
   return false;
@@ -276,9 +276,9 @@ bool GatherMixture::reflectsLight(uint32_t triangle) const {
 }
 
 bool GatherMixture::contains(ElementId source, ElementId hitLeaf) const {
-  if (!hitLeaf.valid() || hitLeaf.kind() != ElementKind::Surface || hitLeaf.index() >= elementRegion_.size())
+  if (!hitLeaf.valid() || hitLeaf.kind() != ElementKind::Surface || hitLeaf.index() >= elementRecords_.size())
     return false;
-  const uint32_t n = elementRegion_[hitLeaf.index()].begin;
+  const uint32_t n = elementRecords_[hitLeaf.index()].leafNumber;
   const Region r = regionOf(source);
   return r.begin <= n && n < r.end;
 }
