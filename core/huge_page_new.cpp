@@ -1,5 +1,5 @@
 // Replaces the global operator new and delete of the executables that link this file (the
-// `twopass` command and the benchmarks): allocations of 8 MB and more are aligned to 2 MB and
+// `twopass` command and the benchmarks): allocations of 2 MB and more are aligned to 2 MB and
 // marked MADV_HUGEPAGE, so the kernel backs them with transparent huge pages.
 //
 // Why: Debian's default transparent_hugepage setting is "madvise" (huge pages only for memory
@@ -16,8 +16,9 @@
 namespace {
 
 constexpr std::size_t kHugePageBytes = std::size_t(2) << 20;
-// Below this a 2 MB alignment would waste a large share of the block.
-constexpr std::size_t kHugeAllocationBytes = 4 * kHugePageBytes;
+// From one huge page up. Country kitchen, `render --pass1 FILE --spp 1`: with 8 MB as the
+// threshold 78k page faults, with 2 MB 54k, and the peak RSS 3 MB higher (1.037 GB).
+constexpr std::size_t kHugeAllocationBytes = kHugePageBytes;
 
 // `alignment` 0: malloc's own (enough for every type without an extended alignment).
 void* tryAllocate(std::size_t bytes, std::size_t alignment = 0) noexcept {
