@@ -282,14 +282,13 @@ void Solver::pushPull(Phase phase, double regularWeight, double newWeight) {
   activity_.takeVisits(phase == Phase::Incremental ? PatchActivity::kUnshot
                                                    : PatchActivity::kUnshot | PatchActivity::kLit,
                        visited_);
-  // Clusters top-down: their irradiance reaches every member patch's front side (zero
-  // outside the clusters that received).
+  // Clusters top-down: their irradiance reaches every member patch's front side (+0 below
+  // clusters that received nothing; irradianceOf memoises each cluster once an iteration).
   fromCluster_.assign(visited_.size(), Rgb(0.0f));
-  for (uint32_t c : clusters_.receivedClusters())
-    for (uint32_t i = h.clusters()[c].firstPatch; i < h.clusters()[c].firstPatch + h.clusters()[c].patchCount; ++i) {
-      const uint32_t p = h.clusterPatchOrder()[i];
-      const size_t slot = size_t(std::lower_bound(visited_.begin(), visited_.end(), p) - visited_.begin());
-      fromCluster_[slot] = clusters_.irradianceOf(h, h.clusterOfPatch(p));
+  if (!clusters_.receivedClusters().empty())
+    for (size_t i = 0; i < visited_.size(); ++i) {
+      const uint32_t c = h.clusterOfPatch(visited_[i]);
+      if (c != kNoIndex) fromCluster_[i] = clusters_.irradianceOf(h, c);
     }
   clusters_.endIteration();
   const float keep = float(regularWeight / (regularWeight + newWeight));
