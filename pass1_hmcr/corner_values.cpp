@@ -198,6 +198,7 @@ class SurfaceCorners {
     hanging_[v] = {a, b, t, length};
   }
   void solveHanging();
+  void keepSurfaceEnergy();
 
   const Pass1Solution& s_;
   std::span<const uint32_t> leaves_;
@@ -414,12 +415,52 @@ void SurfaceCorners::solveHanging() {
   }
 }
 
+// A leaf's interpolation averages its corners, not its own value, and the corners came out
+// darker than the flat values where light varies fast (the kitchen's first-pass image:
+// mean relative bias -0.54% smooth, -0.33% flat). One factor per surface and channel gives
+// the surface back its energy (the area integral of the flat values) without breaking
+// continuity, since every corner of the surface scales alike.
+void SurfaceCorners::keepSurfaceEnergy() {
+  const auto& elements = s_.hierarchy.elements();
+  double flatB[3] = {}, smoothB[3] = {}, flatH[3] = {}, smoothH[3] = {};
+  for (size_t i = 0; i < leaves_.size(); ++i) {
+    const uint32_t e = leaves_[i];
+    const double area = elements[e].area;
+    Rgb meanB(0.0f), meanH(0.0f);
+    int count = 0;
+    for (; count < 4 && cornerVertex_[4 * i + size_t(count)] != kNoIndex; ++count) {
+      meanB += values_[cornerVertex_[4 * i + size_t(count)]].b;
+      meanH += values_[cornerVertex_[4 * i + size_t(count)]].h;
+    }
+    if (count == 0) continue;
+    const Rgb b = s_.reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e));
+    const Rgb h = s_.irradiance[e];
+    for (int c = 0; c < 3; ++c) {
+      flatB[c] += double(b[c]) * area;
+      smoothB[c] += double(meanB[c]) / count * area;
+      flatH[c] += double(h[c]) * area;
+      smoothH[c] += double(meanH[c]) / count * area;
+    }
+  }
+  auto ratio = [](double flat, double smooth) {
+    const double r = flat / smooth;
+    return smooth > 0 && std::isfinite(r) ? float(r) : 1.0f;
+  };
+  const Rgb scaleB(ratio(flatB[0], smoothB[0]), ratio(flatB[1], smoothB[1]), ratio(flatB[2], smoothB[2]));
+  const Rgb scaleH(ratio(flatH[0], smoothH[0]), ratio(flatH[1], smoothH[1]), ratio(flatH[2], smoothH[2]));
+  for (VertexValue& v : values_) {
+    v.b *= scaleB;
+    v.h *= scaleH;
+  }
+}
+
 void SurfaceCorners::compute(CornerValues& out) {
   weld();
   averageLeaves();
   hangAlongLeafEdges();
   hangAlongPatchBorders();
   solveHanging();
+  keepSurfaceEnergy();
   for (size_t i = 0; i < leaves_.size(); ++i) {
     const uint32_t slot = out.offset[leaves_[i]];
     for (int k = 0; k < 4 && cornerVertex_[4 * i + size_t(k)] != kNoIndex; ++k) {

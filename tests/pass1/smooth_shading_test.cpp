@@ -228,6 +228,51 @@ TEST(Pass1SmoothShading, SolvedCornellBoxIsContinuousAndKeepsPatchMeans) {
   EXPECT_LT(meanError, 0.05);
 }
 
+// Per channel, the area integral of the interpolated values (each leaf's interpolation
+// averages its corners) over that of the flat leaf values, for radiosity and irradiance,
+// worst over the channels of both sides.
+double worstEnergyRatioError(const Pass1Solution& s) {
+  const auto& elements = s.hierarchy.elements();
+  const CornerValues& corners = s.cornerValues();
+  double flat[2][2][3] = {}, smooth[2][2][3] = {};  // [side][radiosity, irradiance][channel]
+  for (uint32_t e = 0; e < elements.size(); ++e) {
+    if (corners.offset[e] == kNoIndex) continue;
+    const int n = s.hierarchy.patches()[elements[e].patch].isQuad ? 4 : 3;
+    const int side = elements[e].backSide ? 1 : 0;
+    const Rgb values[2] = {s.reflectedRadiosityOf(ElementId::make(ElementKind::Surface, e)), s.irradiance[e]};
+    for (int k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c) {
+        smooth[side][0][c] += double(corners.radiosity[corners.offset[e] + uint32_t(k)][c]) * elements[e].area / n;
+        smooth[side][1][c] += double(corners.irradiance[corners.offset[e] + uint32_t(k)][c]) * elements[e].area / n;
+      }
+    for (int q = 0; q < 2; ++q)
+      for (int c = 0; c < 3; ++c) flat[side][q][c] += double(values[q][c]) * elements[e].area;
+  }
+  double worst = 0;
+  for (int side = 0; side < 2; ++side)
+    for (int q = 0; q < 2; ++q)
+      for (int c = 0; c < 3; ++c)
+        if (flat[side][q][c] > 0) worst = std::max(worst, std::fabs(smooth[side][q][c] / flat[side][q][c] - 1.0));
+  return worst;
+}
+
+// Corner averaging alone shifts a surface's energy (measured without the scaling: the rough
+// hand-made field by 5.8%, the solved Cornell box by 0.97%, worst channel of a side): every
+// surface's corners are scaled to give it back.
+TEST(Pass1SmoothShading, InterpolationKeepsEachSurfacesEnergy) {
+  RenderScene floor(jitteredFloorBesideSlabs());
+  const double handMade = worstEnergyRatioError(handMadeSolution(floor));
+  RenderScene box(pass1test::cornellBox(true));
+  Pass1Settings settings;
+  settings.particles = 100'000;
+  Pass1Solution s = solvePass1(box, settings);
+  s.buildCornerValues();
+  const double cornell = worstEnergyRatioError(s);
+  std::printf("energy of the interpolation against the flat values: hand-made %.3g, cornell %.3g\n", handMade, cornell);
+  EXPECT_LT(handMade, 1e-4);
+  EXPECT_LT(cornell, 1e-4);
+}
+
 // Surfaces are processed in parallel, each on its own: the table has the same bits on one
 // thread as on all of them.
 TEST(Pass1SmoothShading, CornerTableDoesNotDependOnTheThreadCount) {
