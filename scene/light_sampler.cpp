@@ -90,6 +90,111 @@ LightSampler::LightSampler(const RenderScene& scene) : scene_(&scene) {
     cdf_[i] = running;
   }
   if (!cdf_.empty()) cdf_.back() = 1.0;
+
+  if (lights_.size() <= kMaxWeightedLights) {
+    for (const LightInfo& light : lights_) {
+      WeightTarget t;
+      t.kind = light.kind;
+      if (light.kind == LightKind::Triangle) {
+        const Material& m = scene.material(light.index);
+        t.position = (vertex(light.index, 0) + vertex(light.index, 1) + vertex(light.index, 2)) / 3.0f;
+        t.normal = scene.triangleNormal(light.index);
+        t.radiance = std::max(0.0f, luminance(m.emission));
+        t.strength = t.radiance * scene.triangleArea(light.index);
+        t.doubleSided = m.doubleSided;
+      } else {
+        const PunctualLight& p = d.lights[light.index];
+        t.position = p.position;
+        t.normal = p.kind == PunctualKind::Directional ? -p.direction : p.direction;
+        t.strength = std::max(0.0f, luminance(p.intensity));
+        if (p.kind == PunctualKind::Spot) {
+          const SpotCone cone = spotCone(p);
+          t.cosInner = cone.cosInner;
+          t.cosOuter = cone.cosOuter;
+        }
+      }
+      weightTargets_.push_back(t);
+      if (light.kind == LightKind::Triangle) {
+        TriangleTargets& a = triangleTargets_;
+        a.x.push_back(t.position.x), a.y.push_back(t.position.y), a.z.push_back(t.position.z);
+        a.nx.push_back(t.normal.x), a.ny.push_back(t.normal.y), a.nz.push_back(t.normal.z);
+        a.strength.push_back(t.strength);
+        a.cap.push_back(t.radiance * (2.0f * kPi));
+        a.doubleSided.push_back(t.doubleSided ? 1.0f : 0.0f);
+      }
+    }
+  }
+}
+
+float LightSampler::directWeights(Vec3 reference, float* weights) const {
+  // Triangles first (they come first in lights_): one branch-free loop over arrays, which
+  // the compiler vectorizes; it runs at every next-event estimation.
+  const TriangleTargets& t = triangleTargets_;
+  const size_t triangles = t.strength.size();
+  const float* __restrict x = t.x.data();
+  const float* __restrict y = t.y.data();
+  const float* __restrict z = t.z.data();
+  const float* __restrict nx = t.nx.data();
+  const float* __restrict ny = t.ny.data();
+  const float* __restrict nz = t.nz.data();
+  const float* __restrict strength = t.strength.data();
+  const float* __restrict cap = t.cap.data();
+  const float* __restrict doubleSided = t.doubleSided.data();
+  float* __restrict out = weights;
+  const float rx = reference.x, ry = reference.y, rz = reference.z;
+  for (size_t i = 0; i < triangles; ++i) {
+    const float dx = rx - x[i], dy = ry - y[i], dz = rz - z[i];
+    const float side = nx[i] * dx + ny[i] * dy + nz[i] * dz;  // its sign holds for the whole plane
+    // No branch before the division and the root, or the loop is not vectorized: the 1e-30
+    // only keeps d2 = 0 finite (a point on the plane has side = 0 and so weight 0).
+    const float d2 = dx * dx + dy * dy + dz * dz + 1e-30f;
+    const float estimate = strength[i] * std::fabs(side) / (d2 * std::sqrt(d2));
+    const float w = estimate < cap[i] ? estimate : cap[i];
+    const float reaches = float(side > 0.0f) + float(side < 0.0f) * doubleSided[i];
+    out[i] = w * reaches;
+  }
+  for (size_t i = triangles; i < weightTargets_.size(); ++i) {
+    const WeightTarget& p = weightTargets_[i];
+    float w = p.strength;  // directional: E
+    if (p.kind != LightKind::Directional) {
+      const Vec3 toReference = reference - p.position;
+      const float d2 = lengthSquared(toReference);
+      float falloff = 1.0f;
+      if (p.kind == LightKind::Spot && d2 > 0.0f)
+        falloff = spotFalloff(dot(p.normal, toReference) / std::sqrt(d2), p.cosInner, p.cosOuter);
+      w = d2 > 0.0f ? p.strength * falloff / d2 : 0.0f;
+    }
+    weights[i] = std::isfinite(w) ? w : 0.0f;
+  }
+  float sum = 0;
+  for (size_t i = 0; i < weightTargets_.size(); ++i) sum += weights[i];
+  return sum;
+}
+
+int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) const {
+  if (weightTargets_.empty()) return chooseLight(u, probability);
+  float weights[kMaxWeightedLights];
+  const float sum = directWeights(reference, weights);
+  if (!(sum > 0.0f)) return -1;
+  // The last light with weight takes what rounding leaves above the sum.
+  const float target = u * sum;
+  size_t chosen = 0;
+  float below = 0;
+  for (size_t i = 0; i < weightTargets_.size(); ++i) {
+    if (!(weights[i] > 0.0f)) continue;
+    chosen = i;
+    if (target < below + weights[i]) break;
+    below += weights[i];
+  }
+  *probability = weights[chosen] / sum;
+  return int(chosen);
+}
+
+float LightSampler::directSelectionProbability(uint32_t light, Vec3 reference) const {
+  if (weightTargets_.empty()) return probability_[light];
+  float weights[kMaxWeightedLights];
+  const float sum = directWeights(reference, weights);
+  return sum > 0.0f ? weights[light] / sum : 0.0f;
 }
 
 float LightSampler::selectionProbability(uint32_t light) const { return probability_[light]; }
@@ -104,7 +209,7 @@ int LightSampler::chooseLight(float u, float* probability) const {
 
 DirectLightSample LightSampler::sampleDirect(Vec3 reference, float uLight, Vec2 uPoint) const {
   float choice = 0;
-  const int light = chooseLight(uLight, &choice);
+  const int light = chooseDirect(reference, uLight, &choice);
   if (light < 0) return {};
   DirectLightSample s = lights_[size_t(light)].kind == LightKind::Triangle
                             ? sampleTriangle(uint32_t(light), reference, uPoint)
@@ -195,9 +300,11 @@ float LightSampler::pdfDirect(uint32_t triangle, Vec3 reference, Vec3 lightPoint
   if (!(distanceSquared > 0.0f)) return 0.0f;
   const float cosLight = dot(scene_->triangleNormal(triangle), toReference) / std::sqrt(distanceSquared);
   if (cosLight == 0.0f || (cosLight < 0.0f && !scene_->material(triangle).doubleSided)) return 0.0f;
+  const float choice = directSelectionProbability(uint32_t(light), reference);
+  if (!(choice > 0.0f)) return 0.0f;
   const double omega = subtendedSolidAngle(triangle, reference);
-  if (omega > 0.0) return float(probability_[size_t(light)] / omega);
-  return probability_[size_t(light)] * distanceSquared / (std::fabs(cosLight) * scene_->triangleArea(triangle));
+  if (omega > 0.0) return float(choice / omega);
+  return choice * distanceSquared / (std::fabs(cosLight) * scene_->triangleArea(triangle));
 }
 
 Rgb LightSampler::emittedRadiance(uint32_t triangle, Vec3 towardsViewer) const {

@@ -1,6 +1,9 @@
 // Every light of a scene in one list: emissive triangles (Lambertian emitters, front face
 // only unless the material is double-sided) and KHR_lights_punctual point, spot and
-// directional lights. Lights are chosen in proportion to their power (luminance).
+// directional lights. Particles choose a light in proportion to its power (luminance);
+// next-event estimation, in scenes of up to kMaxWeightedLights lights, in proportion to an
+// estimate of the irradiance each delivers at the reference point (DirectWeights below), so
+// that a small lamp near the point is not drowned by a large window far away.
 //
 // Two uses, for both passes (this file knows neither):
 //  - next-event estimation from a shading point (sampleDirect / pdfDirect for MIS);
@@ -59,12 +62,18 @@ class LightSampler {
   const std::vector<LightInfo>& lights() const { return lights_; }
   size_t lightCount() const { return lights_.size(); }
   Rgb totalPower() const { return totalPower_; }
-  // The probability sampleDirect / sampleEmission choose light i.
+  // The probability sampleEmission chooses light i (its share of the power).
   float selectionProbability(uint32_t light) const;
+  // The probability sampleDirect from `reference` chooses light i.
+  float directSelectionProbability(uint32_t light, Vec3 reference) const;
+  // Above this many lights next-event estimation chooses by power (its per-point weights
+  // cost a pass over every light).
+  static constexpr size_t kMaxWeightedLights = 64;
   // Index into lights() of an emissive triangle, -1 when the triangle does not emit.
   int32_t lightOfTriangle(uint32_t triangle) const { return triangleLight_[triangle]; }
 
-  // Next-event estimation from `reference`: picks a light with uLight, then a point with
+  // Next-event estimation from `reference`: picks a light with uLight (by the per-point
+  // weights, or by power in scenes with many lights), then a point with
   // uPoint: uniform in the solid angle a triangle subtends when that is at least 1e-3 sr
   // (Arvo's spherical triangle sampling), uniform over its area otherwise. pdf == 0 means
   // no usable sample.
@@ -93,6 +102,13 @@ class LightSampler {
 
  private:
   int chooseLight(float u, float* probability) const;
+  // Per light, an estimate of the irradiance at normal incidence it delivers at `reference`
+  // (unoccluded): triangle L A |cos_light| / d^2 from its centroid (at most L 2 pi), point
+  // and spot I falloff / d^2, directional E, all luminance. Zero exactly where the light
+  // cannot reach the point: behind a one-sided emitter's plane, outside a spot's cone.
+  // Returns the sum; `weights` holds lightCount() values (<= kMaxWeightedLights).
+  float directWeights(Vec3 reference, float* weights) const;
+  int chooseDirect(Vec3 reference, float u, float* probability) const;
   DirectLightSample sampleTriangle(uint32_t light, Vec3 reference, Vec2 uPoint) const;
   Vec3 vertex(uint32_t triangle, int corner) const;
   // The triangle's solid angle from `reference` when it is sampled by solid angle, else 0.
@@ -104,6 +120,22 @@ class LightSampler {
   std::vector<int32_t> triangleLight_;
   std::vector<double> cdf_;  // cumulative selection weights, cdf_.back() == 1
   std::vector<float> probability_;
+  // What directWeights reads, one entry per light.
+  struct WeightTarget {
+    Vec3 position;        // triangle centroid or punctual position
+    Vec3 normal{0.0f};    // triangle: front normal; spot: axis; directional: to the light
+    float strength = 0;   // triangle: luminance(L) * area; punctual: luminance(I) or E
+    float radiance = 0;   // triangle: luminance(L), for the 2 pi cap
+    float cosInner = 1, cosOuter = 0;  // spot cone
+    LightKind kind = LightKind::Triangle;
+    bool doubleSided = false;
+  };
+  std::vector<WeightTarget> weightTargets_;
+  // The triangles' entries again as arrays, for the vectorized loop.
+  struct TriangleTargets {
+    std::vector<float> x, y, z, nx, ny, nz, strength, cap, doubleSided;
+  };
+  TriangleTargets triangleTargets_;
   Rgb totalPower_{0.0f};
   Vec3 sceneCenter_{0.0f};
   float sceneRadius_ = 0;  // bounding sphere of the scene, for directional lights

@@ -1,4 +1,5 @@
-// The light list: powers, choice by power, NEE pdfs, emission sampling for particles.
+// The light list: powers, choice by power (particles) and by irradiance at the point (next
+// events), NEE pdfs, emission sampling for particles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -78,7 +79,7 @@ TEST(LightSampler, PunctualPowers) {
   EXPECT_LE(radius, 1.02 * halfDiagonal + 0.01);
 }
 
-TEST(LightSampler, ChoosesLightsInProportionToPower) {
+TEST(LightSampler, ParticlesChooseLightsInProportionToPower) {
   SceneDescription d = howellScene(1.0f);
   PunctualLight point;
   point.kind = PunctualKind::Point;
@@ -94,9 +95,71 @@ TEST(LightSampler, ChoosesLightsInProportionToPower) {
   const int n = 100000;
   for (int i = 0; i < n; ++i) {
     RandomStream rng(1, uint64_t(i), 0);
-    pointChosen += lights.sampleDirect({0.2f, 0.0f, 0.3f}, rng.next1D(), rng.next2D()).light == 2;
+    pointChosen += lights.sampleEmission(rng.next1D(), rng.next2D(), rng.next2D()).light == 2;
   }
   EXPECT_NEAR(double(pointChosen) / n, 0.5, 0.005);
+}
+
+// Two equal lamps, one 0.5 m above a point and one 3 m away: by power each would get half of
+// the samples; next-event estimation gives the near one about its share of the irradiance
+// (A cos / d^2 from the centroids: 36 times the far one's) and stays unbiased.
+TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
+  SceneDescription d;
+  const uint32_t lamp = addMaterial(d, emitter(Rgb(1.0f)));
+  // Both face down (-y), as the Howell lamp.
+  addQuad(d, {0.1f, 0.5f, -0.1f}, {0.1f, 0.5f, 0.1f}, {-0.1f, 0.5f, 0.1f}, {-0.1f, 0.5f, -0.1f}, lamp, "near");
+  addQuad(d, {3.1f, 3.0f, -0.1f}, {3.1f, 3.0f, 0.1f}, {2.9f, 3.0f, 0.1f}, {2.9f, 3.0f, -0.1f}, lamp, "far");
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_EQ(lights.lightCount(), 4u);
+  const Vec3 reference{0, 0, 0};
+  double nearShare = 0;
+  for (uint32_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(lights.selectionProbability(i), 0.25f, 1e-6f);
+    ASSERT_LT(scene.triangleNormal(lights.lights()[i].index).y, 0.0f);
+    if (lights.lights()[i].index < 2) nearShare += lights.directSelectionProbability(i, reference);
+  }
+  // The far lamp's centroid is sqrt(18) m away at cos 3 / sqrt(18): 0.2^2 * cos / d^2 against
+  // 0.04 / 0.25 for the near one.
+  const double far = 0.04 * (3.0 / std::sqrt(18.0)) / 18.0, near = 0.04 / 0.25;
+  EXPECT_NEAR(nearShare, near / (near + far), 1e-3);
+  // Unbiased: the irradiance of a unit-radiance square of side 0.2 at 0.5 m plus the far one.
+  double irradiance = 0, sum = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(3, uint64_t(i), 0);
+    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
+    ASSERT_GT(s.pdf, 0.0f);
+    ASSERT_NEAR(lights.pdfDirect(lights.lights()[s.light].index, reference, s.position), s.pdf, 1e-4f * s.pdf);
+    irradiance += s.radiance.x * std::max(0.0f, s.direction.y) / s.pdf;
+  }
+  irradiance /= n;
+  // Numerically, by the midpoint rule over both squares (E = L integral cos cos' / d^2 dA).
+  const int m = 400;
+  for (const Vec3 centre : {Vec3{0, 0.5f, 0}, Vec3{3, 3, 0}})
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b < m; ++b) {
+        const Vec3 q = centre + Vec3{-0.1f + 0.2f * (a + 0.5f) / m, 0, -0.1f + 0.2f * (b + 0.5f) / m};
+        const double d2 = lengthSquared(q), cosine = q.y / std::sqrt(d2);
+        sum += cosine * cosine / d2 * (0.04 / (m * m));
+      }
+  EXPECT_NEAR(irradiance, sum, 0.003 * sum);
+}
+
+// Above kMaxWeightedLights lights the per-point weights would cost a pass over all of them
+// at every shading point: next-event estimation then chooses by power.
+TEST(LightSampler, ManyLightsAreChosenByPowerForNextEvents) {
+  SceneDescription d;
+  const uint32_t lamp = addMaterial(d, emitter(Rgb(1.0f)));
+  for (int i = 0; i < 40; ++i) {
+    const float x = 0.3f * float(i);
+    addQuad(d, {x, 1, 0}, {x, 1, 0.1f}, {x + 0.1f, 1, 0.1f}, {x + 0.1f, 1, 0}, lamp, "lamp");
+  }
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_GT(lights.lightCount(), LightSampler::kMaxWeightedLights);
+  for (uint32_t i = 0; i < lights.lightCount(); ++i)
+    EXPECT_EQ(lights.directSelectionProbability(i, {0, 0, 0}), lights.selectionProbability(i));
 }
 
 TEST(LightSampler, SampleAndPdfAgreeAndIrradianceMatchesHowell) {
