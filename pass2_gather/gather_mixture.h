@@ -119,6 +119,8 @@ class GatherMixture {
   std::span<const SpecularEntry> specularOf(const GatherSources::Receiver& receiver) const {
     return {specular_.data() + receiver.specularFirst, receiver.specularCount};
   }
+  // Every receiver's specular entries in one array (a receiver's are at specularFirst).
+  std::span<const SpecularEntry> specularEntries() const { return specular_; }
 
   // The BSDF share of the mixture actually used: alpha, or 1 without links.
   static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }

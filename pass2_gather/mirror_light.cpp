@@ -16,6 +16,13 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
   const std::vector<Patch>& patches = mixture_.solution().hierarchy.patches();
   planar_.assign(patches.size(), 0);
   for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = exactlyPlanar(p) ? 1 : 0;
+  const std::span<const GatherMixture::SpecularEntry> all = mixture_.specularEntries();
+  planarBefore_.resize(all.size() + 1);
+  for (size_t k = 0; k < all.size(); ++k) {
+    planarBefore_[k] = uint32_t(planarEntries_.size());
+    if (planar_[all[k].patch]) planarEntries_.push_back(all[k]);
+  }
+  planarBefore_[all.size()] = uint32_t(planarEntries_.size());
 }
 
 bool MirrorLight::exactlyPlanar(uint32_t patch) const {
@@ -41,8 +48,10 @@ void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, Mirro
   float total = 0;
   for (int r = 0; r < sources.count; ++r) {
     const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
-    for (const GatherMixture::SpecularEntry& m : mixture_.specularOf(receiver)) {
-      if (!planar_[m.patch]) continue;
+    const uint32_t begin = planarBefore_[receiver.specularFirst];
+    const uint32_t end = planarBefore_[receiver.specularFirst + receiver.specularCount];
+    for (uint32_t k = begin; k < end; ++k) {
+      const GatherMixture::SpecularEntry& m = planarEntries_[k];
       int slot = 0;
       while (slot < out.count && out.patch[size_t(slot)] != m.patch) ++slot;
       if (slot == out.count) {

@@ -95,6 +95,11 @@ class MirrorLight {
   const LightSampler& lights_;
   const GatherMixture& mixture_;
   std::vector<uint8_t> planar_;  // per patch: a mirror patch that qualifies
+  // The mixture's specular entries whose patch is a planar mirror, in their order, and per
+  // entry how many of those come before it: choicesAt reads only these (most specular
+  // sources are glass, or curved steel, which it would otherwise skip one by one).
+  std::vector<GatherMixture::SpecularEntry> planarEntries_;
+  std::vector<uint32_t> planarBefore_;
 };
 
 }  // namespace twopass
