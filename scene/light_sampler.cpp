@@ -116,8 +116,12 @@ LightSampler::LightSampler(const RenderScene& scene) : scene_(&scene) {
       weightTargets_.push_back(t);
       if (light.kind == LightKind::Triangle) {
         TriangleTargets& a = triangleTargets_;
-        a.x.push_back(t.position.x), a.y.push_back(t.position.y), a.z.push_back(t.position.z);
-        a.nx.push_back(t.normal.x), a.ny.push_back(t.normal.y), a.nz.push_back(t.normal.z);
+        a.x.push_back(t.position.x);
+        a.y.push_back(t.position.y);
+        a.z.push_back(t.position.z);
+        a.nx.push_back(t.normal.x);
+        a.ny.push_back(t.normal.y);
+        a.nz.push_back(t.normal.z);
         a.strength.push_back(t.strength);
         a.cap.push_back(t.radiance * (2.0f * kPi));
         a.doubleSided.push_back(t.doubleSided ? 1.0f : 0.0f);
@@ -153,6 +157,8 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
     const float reaches = float(side > 0.0f) + float(side < 0.0f) * doubleSided[i];
     out[i] = w * reaches;
   }
+  float sum = 0;  // in light order, after the vectorized loop
+  for (size_t i = 0; i < triangles; ++i) sum += weights[i];
   for (size_t i = triangles; i < weightTargets_.size(); ++i) {
     const WeightTarget& p = weightTargets_[i];
     float w = p.strength;  // directional: E
@@ -165,9 +171,8 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
       w = d2 > 0.0f ? p.strength * falloff / d2 : 0.0f;
     }
     weights[i] = std::isfinite(w) ? w : 0.0f;
+    sum += weights[i];
   }
-  float sum = 0;
-  for (size_t i = 0; i < weightTargets_.size(); ++i) sum += weights[i];
   return sum;
 }
 

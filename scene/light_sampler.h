@@ -2,7 +2,7 @@
 // only unless the material is double-sided) and KHR_lights_punctual point, spot and
 // directional lights. Particles choose a light in proportion to its power (luminance);
 // next-event estimation, in scenes of up to kMaxWeightedLights lights, in proportion to an
-// estimate of the irradiance each delivers at the reference point (DirectWeights below), so
+// estimate of the irradiance each delivers at the reference point (directWeights below), so
 // that a small lamp near the point is not drowned by a large window far away.
 //
 // Two uses, for both passes (this file knows neither):
