@@ -91,42 +91,38 @@ LightSampler::LightSampler(const RenderScene& scene) : scene_(&scene) {
   }
   if (!cdf_.empty()) cdf_.back() = 1.0;
 
-  if (lights_.size() <= kMaxWeightedLights) {
-    for (const LightInfo& light : lights_) {
-      WeightTarget t;
-      t.kind = light.kind;
-      if (light.kind == LightKind::Triangle) {
-        const Material& m = scene.material(light.index);
-        t.position = (vertex(light.index, 0) + vertex(light.index, 1) + vertex(light.index, 2)) / 3.0f;
-        t.normal = scene.triangleNormal(light.index);
-        t.radiance = std::max(0.0f, luminance(m.emission));
-        t.strength = t.radiance * scene.triangleArea(light.index);
-        t.doubleSided = m.doubleSided;
-      } else {
-        const PunctualLight& p = d.lights[light.index];
-        t.position = p.position;
-        t.normal = p.kind == PunctualKind::Directional ? -p.direction : p.direction;
-        t.strength = std::max(0.0f, luminance(p.intensity));
-        if (p.kind == PunctualKind::Spot) {
-          const SpotCone cone = spotCone(p);
-          t.cosInner = cone.cosInner;
-          t.cosOuter = cone.cosOuter;
-        }
-      }
-      weightTargets_.push_back(t);
-      if (light.kind == LightKind::Triangle) {
-        TriangleTargets& a = triangleTargets_;
-        a.x.push_back(t.position.x);
-        a.y.push_back(t.position.y);
-        a.z.push_back(t.position.z);
-        a.nx.push_back(t.normal.x);
-        a.ny.push_back(t.normal.y);
-        a.nz.push_back(t.normal.z);
-        a.strength.push_back(t.strength);
-        a.cap.push_back(t.radiance * (2.0f * kPi));
-        a.doubleSided.push_back(t.doubleSided ? 1.0f : 0.0f);
-      }
+  weighted_ = lights_.size() <= kMaxWeightedLights;
+  if (!weighted_) return;
+  for (const LightInfo& light : lights_) {
+    if (light.kind == LightKind::Triangle) {
+      const Material& m = scene.material(light.index);
+      const Vec3 centroid = (vertex(light.index, 0) + vertex(light.index, 1) + vertex(light.index, 2)) / 3.0f;
+      const Vec3 n = scene.triangleNormal(light.index);
+      const float radiance = std::max(0.0f, luminance(m.emission));
+      TriangleTargets& t = triangleTargets_;
+      t.x.push_back(centroid.x);
+      t.y.push_back(centroid.y);
+      t.z.push_back(centroid.z);
+      t.nx.push_back(n.x);
+      t.ny.push_back(n.y);
+      t.nz.push_back(n.z);
+      t.strength.push_back(radiance * scene.triangleArea(light.index));
+      t.cap.push_back(radiance * (2.0f * kPi));
+      t.doubleSided.push_back(m.doubleSided ? 1.0f : 0.0f);
+      continue;
     }
+    const PunctualLight& p = d.lights[light.index];
+    PunctualTarget t;
+    t.kind = light.kind;
+    t.position = p.position;
+    t.axis = p.direction;
+    t.strength = std::max(0.0f, luminance(p.intensity));
+    if (p.kind == PunctualKind::Spot) {
+      const SpotCone cone = spotCone(p);
+      t.cosInner = cone.cosInner;
+      t.cosOuter = cone.cosOuter;
+    }
+    punctualTargets_.push_back(t);
   }
 }
 
@@ -159,25 +155,25 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
   }
   float sum = 0;  // in light order, after the vectorized loop
   for (size_t i = 0; i < triangles; ++i) sum += weights[i];
-  for (size_t i = triangles; i < weightTargets_.size(); ++i) {
-    const WeightTarget& p = weightTargets_[i];
+  for (size_t k = 0; k < punctualTargets_.size(); ++k) {
+    const PunctualTarget& p = punctualTargets_[k];
     float w = p.strength;  // directional: E
     if (p.kind != LightKind::Directional) {
       const Vec3 toReference = reference - p.position;
       const float d2 = lengthSquared(toReference);
       float falloff = 1.0f;
       if (p.kind == LightKind::Spot && d2 > 0.0f)
-        falloff = spotFalloff(dot(p.normal, toReference) / std::sqrt(d2), p.cosInner, p.cosOuter);
+        falloff = spotFalloff(dot(p.axis, toReference) / std::sqrt(d2), p.cosInner, p.cosOuter);
       w = d2 > 0.0f ? p.strength * falloff / d2 : 0.0f;
     }
-    weights[i] = std::isfinite(w) ? w : 0.0f;
-    sum += weights[i];
+    weights[triangles + k] = std::isfinite(w) ? w : 0.0f;
+    sum += weights[triangles + k];
   }
   return sum;
 }
 
 int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) const {
-  if (weightTargets_.empty()) return chooseLight(u, probability);
+  if (!weighted_) return chooseLight(u, probability);
   float weights[kMaxWeightedLights];
   const float sum = directWeights(reference, weights);
   if (!(sum > 0.0f)) return -1;
@@ -185,7 +181,7 @@ int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) cons
   const float target = u * sum;
   size_t chosen = 0;
   float below = 0;
-  for (size_t i = 0; i < weightTargets_.size(); ++i) {
+  for (size_t i = 0; i < lights_.size(); ++i) {
     if (!(weights[i] > 0.0f)) continue;
     chosen = i;
     if (target < below + weights[i]) break;
@@ -196,7 +192,7 @@ int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) cons
 }
 
 float LightSampler::directSelectionProbability(uint32_t light, Vec3 reference) const {
-  if (weightTargets_.empty()) return probability_[light];
+  if (!weighted_) return probability_[light];
   float weights[kMaxWeightedLights];
   const float sum = directWeights(reference, weights);
   return sum > 0.0f ? weights[light] / sum : 0.0f;

@@ -120,22 +120,24 @@ class LightSampler {
   std::vector<int32_t> triangleLight_;
   std::vector<double> cdf_;  // cumulative selection weights, cdf_.back() == 1
   std::vector<float> probability_;
-  // What directWeights reads, one entry per light.
-  struct WeightTarget {
-    Vec3 position;        // triangle centroid or punctual position
-    Vec3 normal{0.0f};    // triangle: front normal; spot: axis; directional: to the light
-    float strength = 0;   // triangle: luminance(L) * area; punctual: luminance(I) or E
-    float radiance = 0;   // triangle: luminance(L), for the 2 pi cap
-    float cosInner = 1, cosOuter = 0;  // spot cone
-    LightKind kind = LightKind::Triangle;
-    bool doubleSided = false;
-  };
-  std::vector<WeightTarget> weightTargets_;
-  // The triangles' entries again as arrays, for the vectorized loop.
+  // What directWeights reads (empty above kMaxWeightedLights lights): the triangles as
+  // arrays, for the vectorized loop (triangles come first in lights_), then the punctual
+  // lights.
+  bool weighted_ = false;
   struct TriangleTargets {
-    std::vector<float> x, y, z, nx, ny, nz, strength, cap, doubleSided;
+    std::vector<float> x, y, z, nx, ny, nz;  // centroid and front normal
+    std::vector<float> strength, cap;         // luminance(L) * area, luminance(L) * 2 pi
+    std::vector<float> doubleSided;           // 1 or 0
   };
   TriangleTargets triangleTargets_;
+  struct PunctualTarget {
+    Vec3 position;
+    Vec3 axis{0.0f};     // spot: its direction
+    float strength = 0;  // luminance(I), or E for a directional light
+    float cosInner = 1, cosOuter = 0;
+    LightKind kind = LightKind::Point;
+  };
+  std::vector<PunctualTarget> punctualTargets_;
   Rgb totalPower_{0.0f};
   Vec3 sceneCenter_{0.0f};
   float sceneRadius_ = 0;  // bounding sphere of the scene, for directional lights

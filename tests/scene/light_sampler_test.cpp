@@ -146,6 +146,36 @@ TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
   EXPECT_NEAR(irradiance, sum, 0.003 * sum);
 }
 
+// A point light beside the Howell lamp: next-event estimation weighs both at the point (the
+// lamp by its irradiance estimate, the point light by I / d^2) and the sum stays unbiased.
+TEST(LightSampler, NextEventEstimationWeighsPunctualAndAreaLightsTogether) {
+  const float radiance = 2.0f;
+  SceneDescription d = howellScene(radiance);
+  PunctualLight point;
+  point.kind = PunctualKind::Point;
+  point.position = {0.5f, 0.5f, 0.5f};
+  point.intensity = Rgb(0.5f);
+  d.lights = {point};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_EQ(lights.lightCount(), 3u);
+  const Vec3 reference{0, 0, 0};
+  // Its weight 0.5 / 0.75 against the lamp's (two triangles of 1 m^2 at distances of about 1.1 m).
+  EXPECT_GT(lights.directSelectionProbability(2, reference), 0.2f);
+  EXPECT_LT(lights.directSelectionProbability(2, reference), 0.8f);
+  double irradiance = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(4, uint64_t(i), 0);
+    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
+    ASSERT_GT(s.pdf, 0.0f);
+    irradiance += s.radiance.x * std::max(0.0f, s.direction.y) / s.pdf;
+  }
+  irradiance /= n;
+  const double expected = kPi * radiance * 0.167375 + 0.5 * (0.5 / std::sqrt(0.75)) / 0.75;
+  EXPECT_NEAR(irradiance, expected, 0.005 * expected);
+}
+
 // Above kMaxWeightedLights lights the per-point weights would cost a pass over all of them
 // at every shading point: next-event estimation then chooses by power.
 TEST(LightSampler, ManyLightsAreChosenByPowerForNextEvents) {
