@@ -2,9 +2,11 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/progress_bar.h"
+#include "cli/render_frames.h"
 #include "cli/render_setup.h"
 #include "core/error.h"
 #include "image/display_transform.h"
@@ -65,6 +67,15 @@ void validateDisplay(const DisplaySettings& display, const std::vector<std::file
   encodeForDisplay(probe, display);
 }
 
+// What the frames of one run share, made by the first frame that needs it: pass 1 (computed
+// or loaded) and the gather tables. The solution stays in place once made: the tables point
+// into it.
+struct SharedPasses {
+  std::optional<Pass1Solution> solution;
+  std::optional<GatherMixture> tables;
+  bool reused = false;  // the current frame found the solution made
+};
+
 struct RenderJob {
   const RenderOptions& options;
   const RenderScene& scene;
@@ -72,6 +83,7 @@ struct RenderJob {
   int width = 0, height = 0;
   CancelToken& cancel;
   ProgressBar& progress;
+  SharedPasses& shared;
 };
 
 struct MethodResult {
@@ -96,13 +108,17 @@ MethodResult renderPath(const RenderJob& job) {
           result.interrupted};
 }
 
-// Loads --pass1 FILE or computes pass 1 within `timeBudgetSeconds` (0: by particles).
-Pass1Solution obtainPass1(const RenderJob& job, double timeBudgetSeconds, const Pass1IterationCallback& onIteration,
-                          double incrementalTimeBudgetSeconds = 0) {
-  if (!job.options.pass1File.empty()) return loadSolution(job.options.pass1File, job.scene);
+// The solution an earlier frame made, else --pass1 FILE loaded or pass 1 computed within
+// `timeBudgetSeconds` (0: by particles).
+const Pass1Solution& obtainPass1(const RenderJob& job, double timeBudgetSeconds,
+                                 const Pass1IterationCallback& onIteration, double incrementalTimeBudgetSeconds = 0) {
+  job.shared.reused = job.shared.solution.has_value();
+  if (job.shared.reused) return *job.shared.solution;
+  if (!job.options.pass1File.empty()) return job.shared.solution.emplace(loadSolution(job.options.pass1File, job.scene));
   const Pass1Settings settings =
       makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed, incrementalTimeBudgetSeconds);
-  Pass1Solution solution = solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration);
+  const Pass1Solution& solution = job.shared.solution.emplace(
+      solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration));
   warnIfPass1Unfinished(solution, job.cancel.cancelled());
   return solution;
 }
@@ -111,7 +127,9 @@ std::string describePass1(const RenderJob& job, const Pass1Solution& solution) {
   const Pass1Statistics& s = solution.statistics;
   return "pass 1: " + std::to_string(s.iterations) + " iterations, " + std::to_string(s.particles) + " particles, " +
          std::to_string(solution.leafCount()) + " leaves, " + std::to_string(solution.links.size()) + " links" +
-         (job.options.pass1File.empty() ? " in " + std::to_string(s.seconds) + " s" : " (loaded)");
+         (job.shared.reused                ? " (the first frame's)"
+          : job.options.pass1File.empty() ? " in " + std::to_string(s.seconds) + " s"
+                                          : " (loaded)");
 }
 
 FirstPassImageSettings firstPassSettings(const RenderJob& job, bool forGather) {
@@ -130,13 +148,13 @@ MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesy
                              const DisplaySettings& display) {
   const FirstPassImageSettings imageSettings = firstPassSettings(job, false);
   Pass1IterationCallback preview;
-  if (job.options.previewEvery > 0)
+  if (job.options.previewEvery > 0 && !job.shared.solution)
     preview = [&](const Pass1Solution& current, uint32_t iteration) {
       if (iteration % uint32_t(job.options.previewEvery) != 0) return;
       const RenderedImage image = renderFirstPassImage(job.scene, current, job.camera, imageSettings);
       for (const auto& output : outputs) writeImage(image, output, display);
     };
-  const Pass1Solution solution = obtainPass1(job, job.options.timeBudgetSeconds, preview);
+  const Pass1Solution& solution = obtainPass1(job, job.options.timeBudgetSeconds, preview);
   RenderedImage image = renderFirstPassImage(job.scene, solution, job.camera, imageSettings);
   return {std::move(image), describePass1(job, solution), job.cancel.cancelled()};
 }
@@ -147,11 +165,11 @@ MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesy
 MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   const auto start = std::chrono::steady_clock::now();
   const double budget = job.options.timeBudgetSeconds;
-  const bool computePass1 = job.options.pass1File.empty();
+  const bool computePass1 = job.options.pass1File.empty() && !job.shared.solution;
   const double share =
       job.options.pass1TimeShare.value_or(mode == GatherMode::Guided ? kGuidedPass1Share : kFinalPass1Share);
-  const Pass1Solution solution = obtainPass1(job, computePass1 ? budget * share : 0, {},
-                                             computePass1 ? budget * kIncrementalShare : 0);
+  const Pass1Solution& solution = obtainPass1(job, computePass1 ? budget * share : 0, {},
+                                              computePass1 ? budget * kIncrementalShare : 0);
   // Interrupted during pass 1: the rough image is all there is to show.
   if (job.cancel.cancelled())
     return {renderFirstPassImage(job.scene, solution, job.camera, firstPassSettings(job, true)),
@@ -168,6 +186,9 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
   if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;
   settings.smoothGather = job.options.smoothShading;
+  // The tables count in the budget of the frame that builds them, as in renderFinalGather.
+  const auto pass2Start = std::chrono::steady_clock::now();
+  if (!job.shared.tables) job.shared.tables.emplace(buildGatherTables(solution, settings));
   if (budget > 0) {
     const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     settings.timeBudgetSeconds = std::max(1e-3, budget - used);
@@ -176,7 +197,10 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
     settings.samplesPerPixel = job.options.samplesPerPixel.value_or(kDefaultGatherSamples);
   }
   Pass2RenderResult result =
-      renderFinalGather(job.scene, solution, job.camera, settings, job.cancel, job.progress.callback());
+      renderFinalGather(job.scene, *job.shared.tables, job.camera, settings, job.cancel, job.progress.callback());
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pass2Start).count();
+  for (auto& [key, value] : result.image.metadata)
+    if (key == "renderSeconds") value = std::to_string(result.seconds);
   return {std::move(result.image),
           describePass1(job, solution) + "; pass 2: " + std::to_string(result.samplesPerPixel) + " spp in " +
               std::to_string(result.seconds) + " s",
@@ -187,41 +211,56 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
 
 int runRender(const RenderOptions& options, CancelToken& cancel) {
   const std::filesystem::path scenePath = options.scene.empty() ? defaultScene() : options.scene;
-  std::vector<std::filesystem::path> outputs = options.outputs;
-  if (outputs.empty()) outputs.push_back(scenePath.stem().string() + ".exr");
-  for (const auto& output : outputs) validateOutputPath(output);
+  // Paths holding {camera} are checked once the cameras are known.
+  for (const auto& output : options.outputs)
+    if (output.string().find(kCameraPlaceholder) == std::string::npos) validateOutputPath(output);
   DisplaySettings display;
   display.ocioConfig = options.ocioConfig;
   display.view = options.view;
   display.exposureStops = options.exposureStops;
-  validateDisplay(display, outputs);
+  validateDisplay(display, options.outputs);
 
   SceneDescription description = loadSceneWithWarnings(scenePath, options.allowExternalFiles);
-  const Camera camera = selectCamera(description, options.camera);
-  int width = 0, height = 0;
-  chooseResolution(options, camera, width, height);
-  checkResolution(width, height);
+  std::vector<Frame> frames = selectFrames(description, options.cameras, options.outputs);
+  std::vector<std::pair<int, int>> sizes;
+  for (Frame& frame : frames) {
+    if (options.outputs.empty())
+      frame.outputs.push_back(scenePath.stem().string() + (frames.size() > 1 ? "-" + frame.label : "") + ".exr");
+    for (const auto& output : frame.outputs) validateOutputPath(output);
+    int width = 0, height = 0;
+    chooseResolution(options, frame.camera, width, height);
+    checkResolution(width, height);
+    sizes.emplace_back(width, height);
+  }
   const auto threadLimit = limitThreads(options.threads);
 
   const RenderScene scene(std::move(description));
-  ProgressBar progress(options.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
-  const RenderJob job{options, scene, camera, width, height, cancel, progress};
-  MethodResult result = options.method == "firstpass" ? renderFirstPass(job, outputs, display)
-                        : options.method == "final"   ? renderGather(job, GatherMode::Final)
-                        : options.method == "guided"  ? renderGather(job, GatherMode::Guided)
-                                                      : renderPath(job);
-  progress.finish();
+  SharedPasses shared;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const Frame& frame = frames[k];
+    if (!options.quiet && frames.size() > 1)
+      std::cerr << "twopass: frame " << k + 1 << " of " << frames.size() << ": camera \"" << frame.camera.name
+                << "\"\n";
+    ProgressBar progress(options.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
+    const RenderJob job{options, scene, frame.camera, sizes[k].first, sizes[k].second, cancel, progress, shared};
+    MethodResult result = options.method == "firstpass" ? renderFirstPass(job, frame.outputs, display)
+                          : options.method == "final"   ? renderGather(job, GatherMode::Final)
+                          : options.method == "guided"  ? renderGather(job, GatherMode::Guided)
+                                                        : renderPath(job);
+    progress.finish();
 
-  result.image.metadata.emplace_back("scene", std::filesystem::absolute(scenePath).string());
-  result.image.metadata.emplace_back("camera", camera.name);
-  for (const auto& output : outputs) {
-    writeImage(result.image, output, display);
-    if (!options.quiet) std::cerr << "twopass: wrote " << output.string() << "\n";
+    result.image.metadata.emplace_back("scene", std::filesystem::absolute(scenePath).string());
+    result.image.metadata.emplace_back("camera", frame.camera.name);
+    for (const auto& output : frame.outputs) {
+      writeImage(result.image, output, display);
+      if (!options.quiet) std::cerr << "twopass: wrote " << output.string() << "\n";
+    }
+    if (!options.quiet)
+      std::cerr << "twopass: " << options.method << ": " << result.summary
+                << (result.interrupted ? " (interrupted)" : "") << "\n";
+    if (result.interrupted) return kExitInterrupted;
   }
-  if (!options.quiet)
-    std::cerr << "twopass: " << options.method << ": " << result.summary << (result.interrupted ? " (interrupted)" : "")
-              << "\n";
-  return result.interrupted ? kExitInterrupted : kExitOk;
+  return kExitOk;
 }
 
 }  // namespace twopass::cli

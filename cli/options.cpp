@@ -117,7 +117,7 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
         throw InputError("option --method: unknown method '" + options.method +
                          "' (available: final, guided, firstpass, path)");
     } else if (arg == "--camera") {
-      options.camera = cursor.value(arg);
+      options.cameras.push_back(cursor.value(arg));
     } else if (arg == "--spp") {
       options.samplesPerPixel = parseInteger<int>(arg, cursor.value(arg), 1, 1 << 24);
     } else if (arg == "--time") {
@@ -269,10 +269,14 @@ commands:
 render options:
   --method NAME               final (default: pass 1 + final gather), guided (unbiased, link-guided),
                               firstpass (pass 1 shown directly) or path (the reference path tracer)
-  --camera NAME|INDEX         camera of the file (default: the first; none: frame the scene)
+  --camera NAME|INDEX|all     camera of the file (default: the first; a file without one gets a camera
+                              framing the scene); repeatable, or all: every camera, rendered in one run
+                              that builds the scene, pass 1 and the gather tables once; then each -o
+                              path needs {camera}, which becomes the camera's name
   --spp N                     samples per pixel (default: path 64, final/guided 16, firstpass 4;
                               unlimited under --time)
-  --time SECONDS              wall-clock budget for the whole render
+  --time SECONDS              wall-clock budget for the whole render (of each frame, with several cameras;
+                              the first frame's covers pass 1, which the others reuse)
   --threads N                 worker threads (default: all cores)
   --resolution WxH            image size (default: 640 wide, height from the camera aspect)
   --seed N                    random seed (default 1)

@@ -20,7 +20,7 @@ struct Pass1Options {
 struct RenderOptions {
   std::filesystem::path scene;  // empty -> the default scene shipped in the repository
   std::string method = "final";  // final, guided, firstpass or path
-  std::string camera;  // name or index; empty -> the first camera
+  std::vector<std::string> cameras;  // names, indices or "all", in order; empty -> the first camera
   std::optional<int> samplesPerPixel;
   double timeBudgetSeconds = 0;  // 0 = no wall-clock limit
   int threads = 0;               // 0 = all cores

@@ -38,7 +38,10 @@ bool warnIfPass1Unfinished(const Pass1Solution& solution, bool interrupted) {
   if (!(s.unshotFraction >= solution.settings.incrementalUnshotFraction)) return false;
   std::ostringstream message;
   message.precision(3);
-  message << "twopass: warning: pass 1 stopped " << (interrupted ? "(interrupted)" : "by its time budget") << " after "
+  // A particle budget can run out before the incremental phase ends too (--particles).
+  const bool byParticles = solution.settings.particles > 0 && s.particles >= solution.settings.particles;
+  message << "twopass: warning: pass 1 stopped "
+          << (interrupted ? "(interrupted)" : byParticles ? "by its particle budget" : "by its time budget") << " after "
           << s.iterations << " iterations with " << 100 * s.unshotFraction
           << "% of the emitted power not yet distributed (the incremental phase goes on to "
           << 100 * solution.settings.incrementalUnshotFraction

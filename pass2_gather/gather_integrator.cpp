@@ -61,17 +61,19 @@ void renderTile(const GatherTracer& tracer, const PixelTile& tile, int width, ui
 
 }  // namespace
 
+GatherMixture buildGatherTables(const Pass1Solution& solution, const Pass2Settings& settings) {
+  ScopedFlushToZero flush;
+  GatherMixture mixture(solution);
+  if (settings.mode == GatherMode::Final && settings.smoothGather) mixture.buildCornerValues();
+  return mixture;
+}
+
 Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solution& solution, const Camera& camera,
                                     const Pass2Settings& settings, const CancelToken& cancel,
                                     const ProgressCallback& progress) {
   validate(settings);
   const auto start = std::chrono::steady_clock::now();
-  GatherMixture mixture = [&] {
-    ScopedFlushToZero flush;
-    GatherMixture m(solution);
-    if (settings.mode == GatherMode::Final && settings.smoothGather) m.buildCornerValues();
-    return m;
-  }();
+  const GatherMixture mixture = buildGatherTables(solution, settings);
   // Building the tables counts against the time budget: the render gets what is left.
   Pass2Settings remaining = settings;
   if (settings.timeBudgetSeconds > 0) {

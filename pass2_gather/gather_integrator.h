@@ -8,6 +8,7 @@
 #include "core/progress.h"
 #include "image/rendered_image.h"
 #include "pass1_hmcr/pass1_solution.h"
+#include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/render_scene.h"
 
@@ -40,10 +41,13 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solutio
                                     const Pass2Settings& settings, const CancelToken& cancel,
                                     const ProgressCallback& progress);
 
-// The same with gather tables built beforehand (GatherMixture(solution): milliseconds on the
-// repository's scenes, plus mixture.buildCornerValues() for smoothGather, without which gather
-// rays read flat element values): build them once to render several frames from one solution.
-class GatherMixture;
+// The gather tables renderFinalGather builds for `settings`: GatherMixture(solution)
+// (milliseconds on the repository's scenes), and for final mode with smoothGather the corner
+// table (without which gather rays read flat element values).
+GatherMixture buildGatherTables(const Pass1Solution& solution, const Pass2Settings& settings);
+
+// The same with gather tables built beforehand: build them once to render several frames
+// from one solution (`twopass render --camera all`).
 Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixture& mixture, const Camera& camera,
                                     const Pass2Settings& settings, const CancelToken& cancel,
                                     const ProgressCallback& progress);

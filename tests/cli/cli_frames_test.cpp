@@ -1,0 +1,100 @@
+// Several cameras in one `twopass render`: every frame as its own run would make it, one
+// output per camera through {camera}, and the mistakes caught before any work.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cli_runner.h"
+
+namespace twopass::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The tiny scene with a second camera, "side", and a third whose name is not a file name.
+fs::path writeThreeCameraScene(const fs::path& dir) {
+  std::string gltf = tinySceneGltf();
+  const std::string nodes = R"("scenes": [{"nodes": [0, 1, 2]}])";
+  gltf.replace(gltf.find(nodes), nodes.size(), R"("scenes": [{"nodes": [0, 1, 2, 3, 4]}])");
+  const std::string camera = R"({"camera": 0, "name": "cam", "translation": [0, 0.5, 2]})";
+  gltf.replace(gltf.find(camera), camera.size(),
+               camera + R"(, {"camera": 0, "name": "side", "translation": [0.4, 0.6, 2]},
+    {"camera": 0, "name": "../up", "translation": [0, 0.9, 2]})");
+  const auto path = dir / "three.gltf";
+  std::ofstream(path) << gltf;
+  return path;
+}
+
+bool identicalPixels(const fs::path& a, const fs::path& b, const fs::path& dir) {
+  const CommandResult r = runTwopass("compare '" + a.string() + "' '" + b.string() + "'", dir);
+  return r.exitCode == 0 && r.out.find("RMSE:                0\n") != std::string::npos;
+}
+
+TEST(CliFrames, EveryCameraInOneRunIsTheImageItsOwnRunMakes) {
+  const auto dir = freshTestDir("frames");
+  const fs::path scene = writeThreeCameraScene(dir);
+  const std::string common = " --method final --particles 20000 --spp 2 --resolution 24x24 --quiet";
+  const CommandResult batch = runTwopass("render three.gltf --camera all -o 'all_{camera}.exr'" + common, dir);
+  ASSERT_EQ(batch.exitCode, 0) << batch.err;
+  // "../up" is no file name: its '/' and leading dots become '_', and nothing is written above.
+  for (const std::string label : {"cam", "side", "___up"}) EXPECT_TRUE(fs::exists(dir / ("all_" + label + ".exr")));
+  EXPECT_FALSE(fs::exists(dir.parent_path() / "up.exr"));
+  for (const std::string camera : {"cam", "side"}) {
+    const CommandResult single =
+        runTwopass("render three.gltf --camera " + camera + " -o one_" + camera + ".exr" + common, dir);
+    ASSERT_EQ(single.exitCode, 0) << single.err;
+    EXPECT_TRUE(identicalPixels(dir / ("all_" + camera + ".exr"), dir / ("one_" + camera + ".exr"), dir)) << camera;
+  }
+  EXPECT_FALSE(identicalPixels(dir / "all_cam.exr", dir / "all_side.exr", dir));
+}
+
+TEST(CliFrames, CamerasAreTakenOnceInTheOrderGiven) {
+  const auto dir = freshTestDir("frames-order");
+  writeThreeCameraScene(dir);
+  const CommandResult r = runTwopass(
+      "render three.gltf --method path --camera side --camera 0 --camera side --spp 1 --resolution 8x8 "
+      "-o '{camera}.png'",
+      dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const size_t side = r.err.find("camera \"side\""), cam = r.err.find("camera \"cam\"");
+  ASSERT_NE(side, std::string::npos);
+  ASSERT_NE(cam, std::string::npos);
+  EXPECT_LT(side, cam);
+  EXPECT_NE(r.err.find("frame 2 of 2"), std::string::npos);
+  EXPECT_EQ(r.err.find("frame 3"), std::string::npos);
+}
+
+TEST(CliFrames, SeveralCamerasNeedCameraInEveryOutputName) {
+  const auto dir = freshTestDir("frames-one-output");
+  writeThreeCameraScene(dir);
+  const CommandResult r =
+      runTwopass("render three.gltf --camera all --spp 1 --resolution 8x8 -o 'a_{camera}.exr' -o b.png", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("output 'b.png': 3 cameras would all write it"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "b.png"));
+  EXPECT_FALSE(fs::exists(dir / "a_cam.exr"));
+}
+
+TEST(CliFrames, AnUnknownCameraFailsBeforeAnyFrame) {
+  const auto dir = freshTestDir("frames-unknown");
+  writeThreeCameraScene(dir);
+  const CommandResult r =
+      runTwopass("render three.gltf --camera cam --camera nosuch --spp 1 --resolution 8x8 -o '{camera}.exr'", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("no camera named \"nosuch\"; available cameras: \"cam\" (0), \"side\" (1)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "cam.exr"));
+}
+
+TEST(CliFrames, WithoutOutputsEachFrameIsNamedAfterSceneAndCamera) {
+  const auto dir = freshTestDir("frames-default");
+  writeThreeCameraScene(dir);
+  const CommandResult r = runTwopass("render three.gltf --method path --camera all --spp 1 --resolution 8x8 --quiet", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const std::string name : {"three-cam.exr", "three-side.exr", "three-___up.exr"})
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+}
+
+}  // namespace
+}  // namespace twopass::test
