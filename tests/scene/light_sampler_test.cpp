@@ -32,6 +32,34 @@ SceneDescription howellScene(float radiance, bool doubleSided = false) {
   return d;
 }
 
+// The next-event estimate of the irradiance at `reference` on a surface facing `normal` from
+// n samples, with how many samples failed (pdf 0) and how many area-light samples' pdf
+// disagreed with pdfDirect.
+struct NextEventIrradiance {
+  double irradiance = 0;
+  int failed = 0, pdfMismatches = 0, deltaSamples = 0;
+};
+NextEventIrradiance estimateIrradiance(const LightSampler& lights, Vec3 reference, Vec3 normal, uint64_t seed, int n) {
+  NextEventIrradiance e;
+  for (int i = 0; i < n; ++i) {
+    RandomStream rng(seed, uint64_t(i), 0);
+    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
+    if (!(s.pdf > 0.0f)) {
+      ++e.failed;
+      continue;
+    }
+    if (s.isDelta) {
+      ++e.deltaSamples;
+    } else if (!(std::fabs(lights.pdfDirect(lights.lights()[s.light].index, reference, s.position) - s.pdf) <=
+                 1e-4f * s.pdf)) {
+      ++e.pdfMismatches;
+    }
+    e.irradiance += s.radiance.x * std::max(0.0f, dot(normal, s.direction)) / s.pdf;
+  }
+  e.irradiance /= n;
+  return e;
+}
+
 TEST(LightSampler, TrianglePowersArePiLATimesSides) {
   const RenderScene one(howellScene(3.0f, false));
   const LightSampler a(one);
@@ -124,16 +152,10 @@ TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
   const double far = 0.04 * (3.0 / std::sqrt(18.0)) / 18.0, near = 0.04 / 0.25;
   EXPECT_NEAR(nearShare, near / (near + far), 1e-3);
   // Unbiased: the irradiance of a unit-radiance square of side 0.2 at 0.5 m plus the far one.
-  double irradiance = 0, sum = 0;
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    RandomStream rng(3, uint64_t(i), 0);
-    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
-    ASSERT_GT(s.pdf, 0.0f);
-    ASSERT_NEAR(lights.pdfDirect(lights.lights()[s.light].index, reference, s.position), s.pdf, 1e-4f * s.pdf);
-    irradiance += s.radiance.x * std::max(0.0f, s.direction.y) / s.pdf;
-  }
-  irradiance /= n;
+  const NextEventIrradiance e = estimateIrradiance(lights, reference, {0, 1, 0}, 3, 200000);
+  EXPECT_EQ(e.failed, 0);
+  EXPECT_EQ(e.pdfMismatches, 0);
+  double sum = 0;
   // Numerically, by the midpoint rule over both squares (E = L integral cos cos' / d^2 dA).
   const int m = 400;
   for (const Vec3 centre : {Vec3{0, 0.5f, 0}, Vec3{3, 3, 0}})
@@ -143,7 +165,7 @@ TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
         const double d2 = lengthSquared(q), cosine = q.y / std::sqrt(d2);
         sum += cosine * cosine / d2 * (0.04 / (m * m));
       }
-  EXPECT_NEAR(irradiance, sum, 0.003 * sum);
+  EXPECT_NEAR(e.irradiance, sum, 0.003 * sum);
 }
 
 // A point light beside the Howell lamp: next-event estimation weighs both at the point (the
@@ -163,17 +185,12 @@ TEST(LightSampler, NextEventEstimationWeighsPunctualAndAreaLightsTogether) {
   // Its weight 0.5 / 0.75 against the lamp's (two triangles of 1 m^2 at distances of about 1.1 m).
   EXPECT_GT(lights.directSelectionProbability(2, reference), 0.2f);
   EXPECT_LT(lights.directSelectionProbability(2, reference), 0.8f);
-  double irradiance = 0;
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    RandomStream rng(4, uint64_t(i), 0);
-    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
-    ASSERT_GT(s.pdf, 0.0f);
-    irradiance += s.radiance.x * std::max(0.0f, s.direction.y) / s.pdf;
-  }
-  irradiance /= n;
+  const NextEventIrradiance e = estimateIrradiance(lights, reference, {0, 1, 0}, 4, 200000);
+  EXPECT_EQ(e.failed, 0);
+  EXPECT_EQ(e.pdfMismatches, 0);
+  EXPECT_GT(e.deltaSamples, 0);
   const double expected = kPi * radiance * 0.167375 + 0.5 * (0.5 / std::sqrt(0.75)) / 0.75;
-  EXPECT_NEAR(irradiance, expected, 0.005 * expected);
+  EXPECT_NEAR(e.irradiance, expected, 0.005 * expected);
 }
 
 // Above kMaxWeightedLights lights the per-point weights would cost a pass over all of them
@@ -196,22 +213,12 @@ TEST(LightSampler, SampleAndPdfAgreeAndIrradianceMatchesHowell) {
   const float radiance = 2.0f;
   const RenderScene scene(howellScene(radiance));
   const LightSampler lights(scene);
-  const Vec3 reference{0, 0, 0};
-  const Vec3 normal{0, 1, 0};
-  double irradiance = 0;
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    RandomStream rng(2, uint64_t(i), 0);
-    const DirectLightSample s = lights.sampleDirect(reference, rng.next1D(), rng.next2D());
-    ASSERT_GT(s.pdf, 0.0f);
-    ASSERT_FALSE(s.isDelta);
-    const uint32_t triangle = lights.lights()[s.light].index;
-    ASSERT_NEAR(lights.pdfDirect(triangle, reference, s.position), s.pdf, 1e-4f * s.pdf);
-    irradiance += s.radiance.x * std::max(0.0f, dot(normal, s.direction)) / s.pdf;
-  }
-  irradiance /= n;
+  const NextEventIrradiance e = estimateIrradiance(lights, {0, 0, 0}, {0, 1, 0}, 2, 200000);
+  EXPECT_EQ(e.failed, 0);
+  EXPECT_EQ(e.pdfMismatches, 0);
+  EXPECT_EQ(e.deltaSamples, 0);
   const double expected = kPi * radiance * 0.167375;
-  EXPECT_NEAR(irradiance, expected, 0.005 * expected);
+  EXPECT_NEAR(e.irradiance, expected, 0.005 * expected);
 }
 
 // Next to an emitter's edge on a perpendicular surface (a window pane and its reveal), where
