@@ -73,27 +73,28 @@ TEST(CliFrames, CamerasAreTakenOnceInTheOrderGiven) {
   EXPECT_EQ(r.err.find("frame 3"), std::string::npos);
 }
 
-TEST(CliFrames, SeveralCamerasNeedCameraInEveryOutputName) {
-  const auto dir = freshTestDir("frames-one-output");
+// `twopass render three.gltf OPTIONS` must fail as bad input with `message` before any work:
+// nothing in the folder but the scene and the captured streams.
+void expectBadInputWritingNothing(const std::string& name, const std::string& options, const std::string& message) {
+  const auto dir = freshTestDir(name);
   writeThreeCameraScene(dir);
-  const CommandResult r =
-      runTwopass("render three.gltf --camera all --spp 1 --resolution 8x8 -o 'a_{camera}.exr' -o b.png", dir);
+  const CommandResult r = runTwopass("render three.gltf --spp 1 --resolution 8x8 " + options, dir);
   EXPECT_EQ(r.exitCode, 1);
-  EXPECT_NE(r.err.find("output 'b.png': 3 cameras would all write it"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir / "b.png"));
-  EXPECT_FALSE(fs::exists(dir / "a_cam.exr"));
+  EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string file = entry.path().filename().string();
+    EXPECT_TRUE(file == "three.gltf" || file == "stdout.txt" || file == "stderr.txt") << "written: " << file;
+  }
+}
+
+TEST(CliFrames, SeveralCamerasNeedCameraInEveryOutputName) {
+  expectBadInputWritingNothing("frames-one-output", "--camera all -o 'a_{camera}.exr' -o b.png",
+                               "output 'b.png': 3 cameras would all write it");
 }
 
 TEST(CliFrames, AnUnknownCameraFailsBeforeAnyFrame) {
-  const auto dir = freshTestDir("frames-unknown");
-  writeThreeCameraScene(dir);
-  const CommandResult r =
-      runTwopass("render three.gltf --camera cam --camera nosuch --spp 1 --resolution 8x8 -o '{camera}.exr'", dir);
-  EXPECT_EQ(r.exitCode, 1);
-  EXPECT_NE(r.err.find("no camera named \"nosuch\"; available cameras: \"cam\" (0), \"side\" (1)"),
-            std::string::npos)
-      << r.err;
-  EXPECT_FALSE(fs::exists(dir / "cam.exr"));
+  expectBadInputWritingNothing("frames-unknown", "--camera cam --camera nosuch -o '{camera}.exr'",
+                               "no camera named \"nosuch\"; available cameras: \"cam\" (0), \"side\" (1)");
 }
 
 TEST(CliFrames, WithoutOutputsEachFrameIsNamedAfterSceneAndCamera) {
