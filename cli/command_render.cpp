@@ -182,6 +182,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   settings.maxDepth = job.options.maxDepth;
   if (job.options.alpha) settings.alpha = *job.options.alpha;
   if (job.options.mirrorLight) settings.mirrorLight = *job.options.mirrorLight;
+  if (job.options.glassLight) settings.glassLight = *job.options.glassLight;
   if (job.options.rouletteControl) settings.rouletteControlVariate = *job.options.rouletteControl;
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
   if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;

@@ -154,6 +154,8 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
     } else if (arg == "--mirror-light") {
       options.mirrorLight = parseChoice(arg, cursor.value(arg), "on", "off");
+    } else if (arg == "--glass-light") {
+      options.glassLight = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--roulette-cv") {
       options.rouletteControl = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--short-ray") {
@@ -176,10 +178,11 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
                      "(--method final, guided or firstpass)");
   if (options.previewEvery > 0 && options.method != "firstpass")
     throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
-  if ((options.alpha || options.shortRayFactor || options.mirrorLight || options.rouletteControl) &&
-      options.method != "final" &&
-      options.method != "guided")
-    throw InputError("options --alpha, --short-ray, --mirror-light and --roulette-cv need --method final or guided");
+  if ((options.alpha || options.shortRayFactor || options.mirrorLight || options.glassLight ||
+       options.rouletteControl) &&
+      options.method != "final" && options.method != "guided")
+    throw InputError(
+        "options --alpha, --short-ray, --mirror-light, --glass-light and --roulette-cv need --method final or guided");
   if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
   if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
                                      options.pass1.minAreaFraction))
@@ -300,6 +303,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
   --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
   --mirror-light on|off       final/guided: next-event estimation through the planar mirrors the links name
                               (default on, see pass2_gather/mirror_light.h)
+  --glass-light on|off        final/guided: next-event estimation through glass, for light sample rays that
+                              glass blocks (default on, see pass2_gather/glass_light.h)
   --roulette-cv on|off        final/guided: pass 1 as the control variate of the pass-1 roulette (default on,
                               see pass2_gather/pass2_settings.h)
   --link-standin SR           final: link sources smaller than SR steradians stand in for their light

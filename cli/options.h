@@ -42,6 +42,7 @@ struct RenderOptions {
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
   std::optional<float> linkStandIn;     // final: solid angle (sr) below which link sources stand in
   std::optional<bool> mirrorLight;      // final/guided: next-event estimation through planar mirrors
+  std::optional<bool> glassLight;       // final/guided: next-event estimation through glass
   std::optional<bool> rouletteControl;  // final/guided: pass 1 as the roulette's control variate
   // final/guided under --time: pass 1's share of the budget (unset: the method's default).
   std::optional<double> pass1TimeShare;

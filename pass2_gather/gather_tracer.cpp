@@ -11,7 +11,8 @@ namespace twopass {
 GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
                            const PinholeCamera& camera, const Pass2Settings& settings)
     : scene_(scene), lights_(lights), mixture_(mixture), solution_(mixture.solution()), camera_(camera),
-      settings_(settings), mirrorLight_(scene, lights, mixture) {}
+      settings_(settings), mirrorLight_(scene, lights, mixture), glassLight_(scene, lights),
+      glassLightOn_(settings.glassLight && glassLight_.enabled()) {}
 
 namespace {
 
@@ -111,6 +112,23 @@ Rgb GatherTracer::lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, con
   return f * reflectance * s->light.radiance * (powerHeuristic(s->pdf, gather) / s->pdf);
 }
 
+Rgb GatherTracer::lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
+                                    const DirectLightSample& light, const Hit& glassHit, uint32_t* rays) const {
+  const LightThroughGlass through = glassLight_.follow(Ray{origin, light.direction}, glassHit, rays);
+  if (isBlack(through.radiance)) return Rgb(0.0f);
+  const float pdf = glassLight_.directionPdf(origin, light.direction);
+  if (!(pdf > 0.0f)) return Rgb(0.0f);
+  // The gather's pdf of the same path: its direction (first hit: the glass patch's root, as
+  // targetAt gives it) times its choices of refraction.
+  const Vec3 glassNormal = scene_.triangleNormal(glassHit.triangle);
+  const bool frontFace = dot(light.direction, glassNormal) < 0.0f;
+  const ElementId target = mixture_.targetAt(glassHit.triangle, glassHit.b1, glassHit.b2, frontFace);
+  const float gather = gatherPdf(sources, bsdf.pdf(wo, light.direction), target, glassHit.t,
+                                 std::fabs(dot(glassNormal, light.direction))) *
+                       through.choiceProbability;
+  return bsdf.evaluate(wo, light.direction) * through.radiance * (powerHeuristic(pdf, gather) / pdf);
+}
+
 GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
@@ -142,6 +160,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   MirrorChoice mirrors;               // the mirrors of the last gathering point's links
   int specularSinceDiffuse = 0;       // specular vertices since the last gathering point
   uint32_t mirrorOnPath = kNoIndex;   // its planar mirror patch, if there was exactly one
+  // For the glass light's MIS: the last gathering point's light-sampling origin and gather
+  // direction, and the product of the refraction choices since (0 once anything else happened).
+  Vec3 lightOrigin, gatherDirection;
+  float glassChoice = 0;
   for (int depth = 0; hit; ++depth) {
     float expectedContribution = -1;  // >= 0: guided roulette applies at this step
     Rgb rouletteControl(0.0f);        // pass 1's estimate of the light the path would add
@@ -166,6 +188,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           // One planar mirror since the gathering point: the mirror light could have found it.
           weight = powerHeuristic(previousPdf, mirrorLight_.pdf(mirrors, mirrorOnPath, previousPosition,
                                                                 point.triangle, point.position));
+        } else if (glassLightOn_ && diffuseVertices > 0 && glassChoice > 0.0f &&
+                   specularSinceDiffuse <= GlassLight::kMaxInterfaces) {
+          // Only refractions since the gathering point: the glass light could have found it.
+          weight = powerHeuristic(previousPdf * glassChoice, glassLight_.directionPdf(lightOrigin, gatherDirection));
         }
         addLight(throughput * emitted * weight, diffuseVertices <= 1);
       }
@@ -220,7 +246,20 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           const Rgb f = bsdf.evaluate(wo, light.direction);
           if (!isBlack(f)) {
             ++out.rays;
-            if (!scene_.occluded(shadowRayTowards(scene_, lights_, origin, light))) {
+            const Ray shadow = shadowRayTowards(scene_, lights_, origin, light);
+            const bool blocked = scene_.occluded(shadow);
+            if (blocked && glassLightOn_ && !light.isDelta) {
+              // What blocks it: if glass, the ray goes on through it.
+              ++out.rays;
+              const std::optional<Hit> blocker = scene_.intersect(shadow);
+              if (blocker && glassLight_.isGlass(blocker->triangle)) {
+                Hit first = *blocker;
+                first.t *= length(shadow.direction);  // along the unit direction
+                addLight(throughput * lightThroughGlass(bsdf, wo, origin, sources, light, first, &out.rays),
+                         diffuseVertices == 0);
+              }
+            }
+            if (!blocked) {
               float weight = 1.0f;
               if (!light.isDelta) {
                 const uint32_t triangle = lights_.lights()[light.light].index;
@@ -269,6 +308,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           rouletteControl = throughput * mixture_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
       }
       afterSpecular = false;
+      lightOrigin = origin;
+      gatherDirection = next.direction;
+      glassChoice = 1.0f;
       previousPdf = pdf;
       previousPosition = next.origin;
       distanceSinceDiffuse = 0;
@@ -284,6 +326,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       if (!s) break;
       if (diffuseVertices > 0 && ++specularSinceDiffuse == 1) mirrorOnPath = mirrorLight_.planarMirrorPatch(point);
       else mirrorOnPath = kNoIndex;
+      glassChoice = material.kind == MaterialKind::Dielectric && s->transmitted ? glassChoice * s->pdf : 0.0f;
       throughput *= s->weight;
       radianceScale *= s->radianceScale;
       if (diffuseVertices == 0) albedoTint *= s->weight / s->radianceScale;

@@ -19,6 +19,7 @@
 #include "core/math.h"
 #include "materials/bsdf.h"
 #include "pass2_gather/gather_mixture.h"
+#include "pass2_gather/glass_light.h"
 #include "pass2_gather/mirror_light.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/camera_rays.h"
@@ -93,6 +94,12 @@ class GatherTracer {
     Rgb weight{0.0f};
     float pdf = 0;
   };
+  // Next-event estimation through glass (glass_light.h) for a light sample whose shadow ray
+  // from `origin` first hits glass at `glassHit` (t along the unit light direction):
+  // f x transmitted L x weight / p_L, to be multiplied by the throughput; black unless an
+  // emitter lies beyond the glass.
+  Rgb lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
+                        const DirectLightSample& light, const Hit& glassHit, uint32_t* rays) const;
   bool sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec3 wo, const GatherSources& sources,
                     float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step, uint32_t* rays) const;
 
@@ -103,6 +110,8 @@ class GatherTracer {
   const PinholeCamera& camera_;
   Pass2Settings settings_;
   MirrorLight mirrorLight_;
+  GlassLight glassLight_;
+  bool glassLightOn_;  // the option, and the scene has what the technique needs
 };
 
 }  // namespace twopass

@@ -96,6 +96,20 @@ struct Pass2Settings {
   // the white speckles around the steel hood in final's 640-wide image are gone; cost there
   // final +7-15%, guided +21% (one thread, fastest of four or five runs).
   bool mirrorLight = true;
+  // Next-event estimation through glass: a light sample whose shadow ray is blocked by glass
+  // follows the ray through it, refracting, MIS-weighted against the gather (glass_light.h).
+  // Variance part of relative MSE at 64 spp (bench/variance_split.py, seeds 1 and 2, 160 x 90),
+  // off -> on, and the cost of a sample (one thread, 32 spp, old and new binaries at the same
+  // time on the two cores, four rounds):
+  //   office (glass partition), 1M-particle pass 1:  guided 0.0708 -> 0.0248, +2.5%
+  //                                                  final  0.0318 -> 0.0082, within noise
+  //   kitchen (glasses, a glass cabinet door), 1M:   guided 0.0211 -> 0.0189, +2.4%
+  //                                                  final  0.00428 -> 0.00373, +5.8%
+  //   country kitchen, 2M:                           guided 0.0582 -> 0.0414, +15%
+  //                                                  final  0.0197 -> 0.0160, +5.6%
+  //   scenes/stress/caustic (a glass sphere):        no change (its light does not pass flat glass)
+  // Scenes without glass render bit-identically either way.
+  bool glassLight = true;
   // ... always at gathering points where mirror links hold at least this share of the link
   // probability, below it with probability share / this (mirror_light.h). Two rays are not
   // worth it every time where little light comes through mirrors. Kitchen, final, one thread,

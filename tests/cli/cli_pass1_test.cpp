@@ -53,6 +53,8 @@ TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
   EXPECT_EQ(runTwopass("render tiny.gltf --method firstpass --shading blurry -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method final --mirror-light maybe -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method path --mirror-light on -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method guided --glass-light yes -o out.exr", dir).exitCode, 1);
+  EXPECT_EQ(runTwopass("render tiny.gltf --method path --glass-light off -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method guided --roulette-cv 1 -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("render tiny.gltf --method path --roulette-cv off -o out.exr", dir).exitCode, 1);
   EXPECT_EQ(runTwopass("pass1 tiny.gltf", dir).exitCode, 1);

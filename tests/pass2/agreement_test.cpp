@@ -90,6 +90,21 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelWithAMirror) {
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
 
+// The lamp behind a glass block: next-event estimation through glass (glass_light.h) and the
+// gather share the paths diffuse point -> block -> lamp by MIS. The path tracer finds that
+// light only when a BSDF sample refracts into the lamp, hence its 1024 spp. Guided gets 128:
+// light through the block's fringe, where it shifts the lamp's image beyond where light
+// samples aim, is the gather's alone, and at 32 spp those rare hits left guided's mean 1.3%
+// low (1.3% of channels failing, global z -2.0); over 64 seeds at 32 spp its mean is path's.
+// Without the gather's MIS weight (both counting that light in full) guided is 49% too bright
+// (global z 98; 23% of channels fail).
+TEST(Pass2Guided, AgreesWithThePathTracerPerPixelUnderAGlassCover) {
+  const RenderScene scene(pass2test::cornellBoxWithGlassCover());
+  const Agreement a = compareGuidedWithPath(scene, 128, 1024);
+  EXPECT_LT(a.failingShare, 0.01);
+  EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
+}
+
 // The office of scenes/: blinds, desks, monitors and the glass partition put thin objects
 // and contact everywhere. A link sample whose ray first hits another surface within the
 // hit-distance tolerance (0.1% of the distance: the other face of a thin slat) must not

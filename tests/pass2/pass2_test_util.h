@@ -13,6 +13,7 @@
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
+#include "scene/scene_builder.h"
 
 namespace twopass::pass2test {
 
@@ -36,6 +37,32 @@ inline SceneDescription cornellBoxWithMirrorBlock() {
   for (const SceneObject& o : d.objects)
     if (o.name.rfind("tall-", 0) == 0)
       for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) d.geometry.materialIds[t] = id;
+  return d;
+}
+
+// The Cornell box (with blocks) whose lamp is covered by a 1 cm glass block (ior 1.5) from the
+// lamp down, 15 mm wider than it on every side: ordinary next-event estimation is blocked by
+// the glass from everywhere in the room. Light from the lamp that enters the block's top
+// spreads at most 9 mm sideways in it (the critical angle), so none meets its sides; the
+// ceiling over the rest of its top is black, so no light is trapped in the 0.1 mm gap between
+// them. (A cover little larger than the lamp, or a white ceiling over the gap, sent light
+// where only chance finds it, through the block's edges or by its reflections: fireflies for
+// every method that made the per-pixel test meaningless.)
+inline SceneDescription cornellBoxWithGlassCover() {
+  SceneDescription d = pass1test::cornellBox(true);
+  Material glass;
+  glass.name = "glass";
+  glass.kind = MaterialKind::Dielectric;
+  glass.baseColor = Rgb(1.0f);
+  glass.ior = 1.5f;
+  const uint32_t id = addMaterial(d, glass);
+  const float x0 = 0.198f, x1 = 0.358f, z0 = 0.212f, z1 = 0.347f;  // the block; the lamp: x 0.213-0.343, z 0.227-0.332
+  addBox(d, Vec3{x0, 0.5388f, z0}, Vec3{x1, 0.5487f, z1}, id, false, "glass-cover");
+  const uint32_t black = addMaterial(d, pass1test::diffuse(Rgb(0.0f)));
+  const float y = 0.54878f;  // between the block's top and the ceiling, facing down
+  const float rim[4][4] = {{x0, x1, z0, 0.227f}, {x0, x1, 0.332f, z1}, {x0, 0.213f, 0.227f, 0.332f}, {0.343f, x1, 0.227f, 0.332f}};
+  for (const auto& r : rim)
+    addQuad(d, Vec3{r[0], y, r[2]}, Vec3{r[1], y, r[2]}, Vec3{r[1], y, r[3]}, Vec3{r[0], y, r[3]}, black, "cover-rim");
   return d;
 }
 
