@@ -13,6 +13,7 @@
 #include "pass1_hmcr/active_sets.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
+#include "pass1_hmcr/pass1_progress.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -317,14 +318,6 @@ void Solver::pushPull(Phase phase, double regularWeight, double newWeight) {
   }
 }
 
-std::string humanCount(double v) {
-  char buffer[32];
-  if (v >= 1e6) std::snprintf(buffer, sizeof buffer, "%.2fM", v / 1e6);
-  else if (v >= 1e3) std::snprintf(buffer, sizeof buffer, "%.1fk", v / 1e3);
-  else std::snprintf(buffer, sizeof buffer, "%.0f", v);
-  return buffer;
-}
-
 void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                  const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
@@ -472,13 +465,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
       double fraction = used.particles > 0 ? double(stats.particles) / double(used.particles) : 0;
       if (used.timeBudgetSeconds > 0) fraction = std::max(fraction, stats.seconds / used.timeBudgetSeconds);
       update.fraction = std::min(1.0, fraction);
-      char detail[256];
-      std::snprintf(detail, sizeof detail, "iter %u (%s), particles %s, unshot %.2f%%, elements %s, links %s, %.1f MB",
-                    stats.iterations, phase == Phase::Incremental ? "incremental" : "regular",
-                    humanCount(double(stats.particles)).c_str(), 100.0 * stats.unshotFraction,
-                    humanCount(double(h.elements().size())).c_str(), humanCount(double(sol_.links.size())).c_str(),
-                    double(sol_.bytesUsed()) / 1e6);
-      update.detail = detail;
+      update.detail = pass1IterationDetail(stats, phase == Phase::Incremental, h.elements().size(), sol_.links.size(),
+                                           sol_.bytesUsed());
       progress(update);
     }
     if (onIteration) {
