@@ -118,5 +118,21 @@ TEST(Pass2GlassLight, KeepsTheMeanAndCutsTheNoiseUnderAGlassCover) {
   }
 }
 
+// The technique draws no random numbers of its own: images stay a function of (seed, pixel,
+// sample), whatever the thread count.
+TEST(Pass2GlassLight, OneAndTwoThreadsGiveBitIdenticalImagesUnderAGlassCover) {
+  const RenderScene scene(pass2test::cornellBoxWithGlassCover());
+  const Pass1Solution solution = pass2test::solve(scene, 100'000);
+  for (const GatherMode mode : {GatherMode::Final, GatherMode::Guided}) {
+    const Pass2Settings s = pass2test::pass2Settings(mode, 40, 24, 4, 3);
+    const Pass2RenderResult one = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s, 1);
+    const Pass2RenderResult two = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s, 2);
+    ASSERT_EQ(one.image.layers.size(), two.image.layers.size());
+    for (size_t l = 0; l < one.image.layers.size(); ++l)
+      EXPECT_EQ(one.image.layers[l].pixels, two.image.layers[l].pixels) << "layer '" << one.image.layers[l].name << "'";
+    EXPECT_EQ(one.raysTraced, two.raysTraced);
+  }
+}
+
 }  // namespace
 }  // namespace twopass
