@@ -1,12 +1,20 @@
 #!/usr/bin/env python3
 """Markdown tables of one speed_accuracy CSV, as bench/SPEED_ACCURACY.md shows them.
 
-usage: bench/chart_tables.py bench/charts/NAME.csv
+usage: bench/chart_tables.py bench/charts/NAME.csv [--reference-spp N]
 
 Prints the per-point table (method, budget, wall and pass-1 seconds, particles, spp, relative
 MSE, RMSE, mean relative bias) and the equal-time ratios path / final and path / guided: at
 equal budget, and at equal wall time, where path's curve is interpolated log-log at the
 method's measured wall time (beyond its last point path's error is scaled as 1 / t).
+
+With --reference-spp N (the reference was rendered by the path tracer at N spp, as
+speed_accuracy's cached references are), it also estimates the reference's own noise and the
+equal-budget ratios without it. Against a reference r with noise of its own, a method's
+measured relative MSE is its error against the truth plus R, the reference's variance part;
+for the path tracer at n spp that sum is V (1/n + 1/N), so each path point gives
+R = measured n / (N + n). R is the mean of those, and the ratios become
+(path - R) / (method - R): what the chart would show against an exact reference.
 """
 import csv
 import math
@@ -37,10 +45,42 @@ def path_error_at(path_points, wall):
     return math.exp(math.log(e0) + slope * (math.log(wall) - math.log(t0)))
 
 
+def reference_noise_table(rows, path, methods, reference_spp):
+    """The reference's own noise, estimated from path's points, and the ratios without it."""
+    estimates = [float(r["rel_mse"]) * int(r["spp"]) / (reference_spp + int(r["spp"])) for r in path.values()]
+    noise = sum(estimates) / len(estimates)
+    print()
+    print(f"Reference noise (its variance part of relative MSE, from path's points at {reference_spp} spp): "
+          f"{noise:.3g}")
+    print()
+    print("| budget s |" + "".join(f" path / {m}, reference noise taken out |" for m in methods))
+    print("|---:|" + "---:|" * len(methods))
+    for budget in sorted(path):
+        cells = []
+        for m in methods:
+            point = next((r for r in rows if r["method"] == m and float(r["budget_s"]) == budget), None)
+            excess = float(point["rel_mse"]) - noise if point else 0
+            if point is None:
+                cells.append("-")
+            elif excess <= 0:
+                cells.append("(within the reference's noise)")
+            else:
+                cells.append(f"{(float(path[budget]['rel_mse']) - noise) / excess:.2f}x")
+        print(f"| {budget:g} | " + " | ".join(cells) + " |")
+
+
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    reference_spp = 0
+    if "--reference-spp" in args:
+        i = args.index("--reference-spp")
+        if i + 1 >= len(args) or not args[i + 1].isdigit() or int(args[i + 1]) <= 0:
+            sys.exit("chart_tables: --reference-spp needs a positive whole number")
+        reference_spp = int(args[i + 1])
+        del args[i : i + 2]
+    if len(args) != 1:
         sys.exit(__doc__)
-    with open(sys.argv[1], newline="") as f:
+    with open(args[0], newline="") as f:
         rows = list(csv.DictReader(f))
     print("| method | budget s | wall s | pass 1 s | pass-1 particles | spp | rel. MSE | RMSE | mean rel. bias |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -68,6 +108,8 @@ def main():
             cells.append(f"{float(path[budget]['rel_mse']) / error:.2f}x")
             cells.append(f"{path_error_at(path_points, float(point['wall_s'])) / error:.2f}x")
         print(f"| {budget:g} | " + " | ".join(cells) + " |")
+    if reference_spp:
+        reference_noise_table(rows, path, methods, reference_spp)
 
 
 if __name__ == "__main__":
