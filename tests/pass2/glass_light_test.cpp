@@ -14,14 +14,7 @@
 namespace twopass {
 namespace {
 
-Material glassMaterial() {
-  Material m;
-  m.name = "glass";
-  m.kind = MaterialKind::Dielectric;
-  m.baseColor = Rgb(1.0f);
-  m.ior = 1.5f;
-  return m;
-}
+Material glassMaterial() { return pass2test::specularMaterial("glass", MaterialKind::Dielectric, Rgb(1.0f)); }
 
 // Two emitters facing down over the origin, the small near one in front of part of the far
 // one, and a glass box off to the side (the technique needs glass in the scene).

@@ -26,14 +26,20 @@ inline Pass1Solution solve(const RenderScene& scene, uint64_t particles, uint64_
   return solvePass1(scene, settings);
 }
 
+// A mirror or glass material.
+inline Material specularMaterial(const std::string& name, MaterialKind kind, Rgb baseColor, float ior = 1.5f) {
+  Material m;
+  m.name = name;
+  m.kind = kind;
+  m.baseColor = baseColor;
+  m.ior = ior;
+  return m;
+}
+
 // The Cornell box with the tall block turned into an ideal mirror (reflectance 0.9).
 inline SceneDescription cornellBoxWithMirrorBlock() {
   SceneDescription d = pass1test::cornellBox(true);
-  Material mirror;
-  mirror.name = "mirror";
-  mirror.kind = MaterialKind::Mirror;
-  mirror.baseColor = Rgb(0.9f);
-  const uint32_t id = addMaterial(d, mirror);
+  const uint32_t id = addMaterial(d, specularMaterial("mirror", MaterialKind::Mirror, Rgb(0.9f)));
   for (const SceneObject& o : d.objects)
     if (o.name.rfind("tall-", 0) == 0)
       for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) d.geometry.materialIds[t] = id;
@@ -50,12 +56,7 @@ inline SceneDescription cornellBoxWithMirrorBlock() {
 // every method that made the per-pixel test meaningless.)
 inline SceneDescription cornellBoxWithGlassCover() {
   SceneDescription d = pass1test::cornellBox(true);
-  Material glass;
-  glass.name = "glass";
-  glass.kind = MaterialKind::Dielectric;
-  glass.baseColor = Rgb(1.0f);
-  glass.ior = 1.5f;
-  const uint32_t id = addMaterial(d, glass);
+  const uint32_t id = addMaterial(d, specularMaterial("glass", MaterialKind::Dielectric, Rgb(1.0f)));
   const float x0 = 0.198f, x1 = 0.358f, z0 = 0.212f, z1 = 0.347f;  // the block; the lamp: x 0.213-0.343, z 0.227-0.332
   addBox(d, Vec3{x0, 0.5388f, z0}, Vec3{x1, 0.5487f, z1}, id, false, "glass-cover");
   const uint32_t black = addMaterial(d, pass1test::diffuse(Rgb(0.0f)));
