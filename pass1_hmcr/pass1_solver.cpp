@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <string>
 
 #include "core/error.h"
 #include "core/rng.h"
