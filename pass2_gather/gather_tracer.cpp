@@ -247,17 +247,16 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           if (!isBlack(f)) {
             ++out.rays;
             const Ray shadow = shadowRayTowards(scene_, lights_, origin, light);
-            const bool blocked = scene_.occluded(shadow);
-            if (blocked && glassLightOn_ && !light.isDelta) {
-              // What blocks it: if glass, the ray goes on through it.
-              ++out.rays;
-              const std::optional<Hit> blocker = scene_.intersect(shadow);
-              if (blocker && glassLight_.isGlass(blocker->triangle)) {
-                Hit first = *blocker;
-                first.t *= length(shadow.direction);  // along the unit direction
-                addLight(throughput * lightThroughGlass(bsdf, wo, origin, sources, light, first, &out.rays),
-                         diffuseVertices == 0);
-              }
+            // Where light can go on through glass, one closest-hit query says both whether the
+            // ray is blocked and by what; elsewhere the cheaper any-hit query.
+            const bool throughGlass = glassLightOn_ && !light.isDelta;
+            const std::optional<Hit> blocker = throughGlass ? scene_.intersect(shadow) : std::nullopt;
+            const bool blocked = throughGlass ? blocker.has_value() : scene_.occluded(shadow);
+            if (blocker && glassLight_.isGlass(blocker->triangle)) {
+              Hit first = *blocker;
+              first.t *= length(shadow.direction);  // along the unit direction
+              addLight(throughput * lightThroughGlass(bsdf, wo, origin, sources, light, first, &out.rays),
+                       diffuseVertices == 0);
             }
             if (!blocked) {
               float weight = 1.0f;
