@@ -99,21 +99,21 @@ void GatherMixture::prefetchChain(ElementId leaf) const {
   if (own.up.valid()) __builtin_prefetch(&receiverOf(own.up));
   if (own.count > 0) {
     __builtin_prefetch(&bounds_[own.first]);
-    __builtin_prefetch(&cdf_[own.first]);
+    __builtin_prefetch(&choices_[own.first]);
   }
 }
 
-const MixtureEntry& GatherMixture::pick(const GatherSources& sources, float u) const {
+uint32_t GatherMixture::pickIndex(const GatherSources& sources, float u) const {
   int r = 0;
   while (r + 1 < sources.count && !(u < sources.receivers[size_t(r)].cdf)) ++r;
   const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
   const float below = receiver.cdf - receiver.probability;
   const float v = std::clamp((u - below) / receiver.probability, 0.0f, 1.0f);
-  // Searched in the compact copy of the cdf: 4 bytes per entry instead of 40.
-  const float* begin = cdf_.data() + receiver.first;
-  const float* end = begin + receiver.count;
-  const float* it = std::upper_bound(begin, end, v);
-  return entries_[receiver.first + uint32_t((it == end ? end - 1 : it) - cdf_.data() - receiver.first)];
+  const EntryChoice* begin = choices_.data() + receiver.first;
+  const EntryChoice* end = begin + receiver.count;
+  const EntryChoice* it =
+      std::upper_bound(begin, end, v, [](float value, const EntryChoice& choice) { return value < choice.cdf; });
+  return receiver.first + uint32_t((it == end ? end - 1 : it) - begin);
 }
 
 bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Vec3* point, ElementId* leaf) const {
@@ -137,7 +137,9 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
     e = h.clusterPatchOrder()[slot];
   } else if (source.kind() == ElementKind::Surface) {
     e = source.index();
-    if (isSpecularSource(source)) {  // uniform on the mirror / glass patch
+    // Mirror and glass patches hold no reflected power: checked only then, so that a diffuse
+    // source's descent does not wait for its element and patch records first.
+    if (!(nodes_[e].power > 0) && isSpecularSource(source)) {  // uniform on the mirror / glass patch
       Vec2 st = uPoint;
       if (!h.patches()[h.elements()[e].patch].isQuad && st.x + st.y > 1.0f) st = {1.0f - st.x, 1.0f - st.y};
       *point = h.elementPoint(e, st);

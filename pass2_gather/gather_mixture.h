@@ -142,7 +142,10 @@ class GatherMixture {
   void prefetchChain(ElementId leaf) const;
 
   // The entry chosen by u in [0, 1) (receiver by P_R, then entry by P_{R,S}).
-  const MixtureEntry& pick(const GatherSources& sources, float u) const;
+  const MixtureEntry& pick(const GatherSources& sources, float u) const { return entries_[pickIndex(sources, u)]; }
+  // The same entry's source, read from the compact copy the search just went through (the
+  // tracer needs only the source: a 44-byte entry would be one more cache miss per sample).
+  ElementId pickSource(const GatherSources& sources, float u) const { return choices_[pickIndex(sources, u)].source; }
 
   // A point of `source` drawn by reflected power: uChoice picks the member patch and the
   // children down to a leaf, uPoint the point in the leaf; `leaf` is that leaf (the patch root
@@ -275,7 +278,14 @@ class GatherMixture {
   std::vector<ElementRecord> elementRecords_;
   std::vector<MixtureEntry> entries_;
   std::vector<EntryBounds> bounds_;  // per entry, as entries_
-  std::vector<float> cdf_;           // per entry: MixtureEntry::cdf
+  // Per entry, what pick reads: MixtureEntry::cdf and the source, 8 bytes.
+  struct EntryChoice {
+    float cdf;
+    ElementId source;
+  };
+  static_assert(sizeof(EntryChoice) == 8);
+  std::vector<EntryChoice> choices_;
+  uint32_t pickIndex(const GatherSources& sources, float u) const;
   std::vector<SpecularEntry> specular_;
   CornerValues corners_;
 };

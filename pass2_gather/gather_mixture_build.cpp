@@ -188,8 +188,8 @@ void GatherMixture::buildEntries() {
   }
   entries_.shrink_to_fit();
   specular_.shrink_to_fit();
-  cdf_.resize(entries_.size());
-  for (size_t i = 0; i < entries_.size(); ++i) cdf_[i] = entries_[i].cdf;
+  choices_.resize(entries_.size());
+  for (size_t i = 0; i < entries_.size(); ++i) choices_[i] = {entries_[i].cdf, entries_[i].source};
   bounds_.resize(entries_.size());
   for (size_t i = 0; i < entries_.size(); ++i) {
     const MixtureEntry& m = entries_[i];
@@ -273,7 +273,7 @@ size_t GatherMixture::bytesUsed() const {
          clusterShare_.capacity() * sizeof(float) + nodes_.capacity() * sizeof(TreeNode) +
          clusterReceivers_.capacity() * sizeof(ReceiverRecord) +
          elementRecords_.capacity() * sizeof(ElementRecord) + bounds_.capacity() * sizeof(EntryBounds) +
-         cdf_.capacity() * sizeof(float) + specular_.capacity() * sizeof(SpecularEntry) +
+         choices_.capacity() * sizeof(EntryChoice) + specular_.capacity() * sizeof(SpecularEntry) +
          clusterPowerPrefix_.capacity() * sizeof(double);
 }
 

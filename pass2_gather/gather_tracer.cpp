@@ -59,8 +59,8 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
     if (!s) return false;
     direction = s->direction;
   } else {
-    const MixtureEntry& chosen = mixture_.pick(sources, (uTechnique - share) / (1.0f - share));
-    if (!mixture_.samplePoint(chosen.source, uSourceChoice, uDirection, &target, &targetLeaf)) return false;
+    const ElementId source = mixture_.pickSource(sources, (uTechnique - share) / (1.0f - share));
+    if (!mixture_.samplePoint(source, uSourceChoice, uDirection, &target, &targetLeaf)) return false;
     const Vec3 toTarget = target - origin;
     const float d = length(toTarget);
     if (!(d > 0.0f)) return false;
