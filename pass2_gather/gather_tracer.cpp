@@ -113,8 +113,9 @@ Rgb GatherTracer::lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, con
 }
 
 Rgb GatherTracer::lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
-                                    const DirectLightSample& light, const Hit& glassHit, uint32_t* rays) const {
-  const LightThroughGlass through = glassLight_.follow(Ray{origin, light.direction}, glassHit, rays);
+                                    const DirectLightSample& light, const Hit& glassHit, int maxInterfaces,
+                                    uint32_t* rays) const {
+  const LightThroughGlass through = glassLight_.follow(Ray{origin, light.direction}, glassHit, maxInterfaces, rays);
   if (isBlack(through.radiance)) return Rgb(0.0f);
   const float pdf = glassLight_.directionPdf(origin, light.direction);
   if (!(pdf > 0.0f)) return Rgb(0.0f);
@@ -252,10 +253,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
             const bool throughGlass = glassLightOn_ && !light.isDelta;
             const std::optional<Hit> blocker = throughGlass ? scene_.intersect(shadow) : std::nullopt;
             const bool blocked = throughGlass ? blocker.has_value() : scene_.occluded(shadow);
-            if (blocker && glassLight_.isGlass(blocker->triangle)) {
+            // k refractions put the emitter at depth + k + 1, which the gather reaches only
+            // within maxDepth.
+            const int interfacesLeft = settings_.maxDepth - depth - 1;
+            if (blocker && interfacesLeft > 0 && glassLight_.isGlass(blocker->triangle)) {
               Hit first = *blocker;
               first.t *= length(shadow.direction);  // along the unit direction
-              addLight(throughput * lightThroughGlass(bsdf, wo, origin, sources, light, first, &out.rays),
+              addLight(throughput *
+                           lightThroughGlass(bsdf, wo, origin, sources, light, first, interfacesLeft, &out.rays),
                        diffuseVertices == 0);
             }
             if (!blocked) {
@@ -280,7 +285,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       }
 
       mirrors.count = 0;
-      if (settings_.mirrorLight && lights_.lightCount() > 0) {
+      // Its paths end at depth + 2 (mirror, emitter), where the gather must be able to go too.
+      if (settings_.mirrorLight && lights_.lightCount() > 0 && depth + 2 <= settings_.maxDepth) {
         mirrorLight_.choicesAt(sources, settings_.mirrorLightFullShare, mirrors);
         if (mirrors.count > 0)
           addLight(throughput * lightThroughMirror(bsdf, wo, origin, sources, mirrors, sampler, &out.rays),

@@ -97,9 +97,10 @@ class GatherTracer {
   // Next-event estimation through glass (glass_light.h) for a light sample whose shadow ray
   // from `origin` first hits glass at `glassHit` (t along the unit light direction):
   // f x transmitted L x weight / p_L, to be multiplied by the throughput; black unless an
-  // emitter lies beyond the glass.
+  // emitter lies beyond the glass; at most `maxInterfaces` refractions (GlassLight::follow).
   Rgb lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
-                        const DirectLightSample& light, const Hit& glassHit, uint32_t* rays) const;
+                        const DirectLightSample& light, const Hit& glassHit, int maxInterfaces,
+                        uint32_t* rays) const;
   bool sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec3 wo, const GatherSources& sources,
                     float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step, uint32_t* rays) const;
 

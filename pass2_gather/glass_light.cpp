@@ -1,5 +1,6 @@
 #include "pass2_gather/glass_light.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "materials/bsdf.h"
@@ -54,8 +55,9 @@ float GlassLight::directionPdf(Vec3 origin, Vec3 direction) const {
   return pdf;
 }
 
-LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, uint32_t* rays) const {
+LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, int maxInterfaces, uint32_t* rays) const {
   LightThroughGlass out;
+  maxInterfaces = std::min(maxInterfaces, kMaxInterfaces);
   Rgb transmittance(1.0f);
   float choice = 1.0f;
   Ray current = ray;
@@ -71,7 +73,7 @@ LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, uint32
       out.choiceProbability = choice;
       return out;
     }
-    if (material.kind != MaterialKind::Dielectric || interfaces == kMaxInterfaces) return out;
+    if (material.kind != MaterialKind::Dielectric || interfaces >= maxInterfaces) return out;
     const Bsdf bsdf(material.kind, scene_.baseColor(point), material.ior, point.shadingNormal, point.geometricNormal);
     // uLobe = 1 always refracts (the lobe is reflection below F); F = 1 is total internal
     // reflection, where the refraction sample has probability 0.

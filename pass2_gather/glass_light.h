@@ -22,7 +22,8 @@
 // k refractions -> emitter) with the pdf p_mix(w) times its choices of refraction at the k
 // interfaces, the product of (1 - F): both sides compute both values for the path, so the
 // weights sum to one. Paths with any reflection, a mirror, or more than kMaxInterfaces
-// interfaces are the gather's alone (weight 1).
+// interfaces are the gather's alone (weight 1); paths that would end beyond the depth limit
+// are neither's.
 #pragma once
 
 #include <cstdint>
@@ -57,8 +58,10 @@ class GlassLight {
 
   // Follows `ray` (unit direction), whose first hit `firstHit` is glass, refracting at every
   // glass interface; black when it ends anywhere but on an emitter's emitting side within
-  // kMaxInterfaces refractions, or under total internal reflection.
-  LightThroughGlass follow(const Ray& ray, const Hit& firstHit, uint32_t* rays) const;
+  // `maxInterfaces` (at most kMaxInterfaces) refractions, or under total internal reflection.
+  // The caller passes what its depth limit leaves, so that the technique makes no path the
+  // gather could not make (their MIS weights would not sum to one).
+  LightThroughGlass follow(const Ray& ray, const Hit& firstHit, int maxInterfaces, uint32_t* rays) const;
 
   bool isGlass(uint32_t triangle) const;
 

@@ -68,7 +68,7 @@ TEST(Pass2GlassLight, FollowsAPaneWithFresnelTransmittance) {
     const std::optional<Hit> hit = scene.intersect(ray);
     ASSERT_TRUE(hit && glass.isGlass(hit->triangle));
     uint32_t rays = 0;
-    const LightThroughGlass through = glass.follow(ray, *hit, &rays);
+    const LightThroughGlass through = glass.follow(ray, *hit, GlassLight::kMaxInterfaces, &rays);
     const float transmitted = 1.0f - fresnelDielectric(std::cos(theta), 1.0f, 1.5f);
     const float expected = transmitted * transmitted;
     EXPECT_EQ(rays, 2u);
@@ -97,17 +97,41 @@ TEST(Pass2GlassLight, KeepsTheMeanAndCutsTheNoiseUnderAGlassCover) {
       }
       stats[on] = pass2test::statistics(images);
     }
-    double means[2] = {0, 0}, spreads[2] = {0, 0}, noise[2] = {0, 0};
-    for (int on = 0; on < 2; ++on) {
-      for (const double m : stats[on].imageMeans) means[on] += m / kSeeds;
-      for (const double m : stats[on].imageMeans) spreads[on] += (m - means[on]) * (m - means[on]) / (kSeeds - 1);
+    double noise[2] = {0, 0};
+    for (int on = 0; on < 2; ++on)
       for (const double v : stats[on].varianceOfMean) noise[on] += v;
-    }
-    const double z = (means[1] - means[0]) / std::sqrt((spreads[0] + spreads[1]) / kSeeds);
+    const pass2test::MeanComparison means = pass2test::compareImageMeans(stats[0].imageMeans, stats[1].imageMeans);
     std::printf("%s: image mean off %.5f, on %.5f (z %.2f); pixel variance off / on %.2f\n",
-                mode == GatherMode::Final ? "final" : "guided", means[0], means[1], z, noise[0] / noise[1]);
-    EXPECT_LT(std::fabs(z), 4.0);
+                mode == GatherMode::Final ? "final" : "guided", means.a, means.b, means.z, noise[0] / noise[1]);
+    EXPECT_LT(std::fabs(means.z), 4.0);
     EXPECT_GT(noise[0] / noise[1], 1.8);
+  }
+}
+
+// Under a depth limit the technique may make only paths the gather can make too: k refractions
+// from a vertex at depth d put the emitter at depth d + k + 1, beyond --max-depth for the second
+// bounce's light through the cover at a limit of 3 (the first bounce's is at depth 3), and
+// beyond it for both at a limit of 2. Such paths count for neither technique, so the image
+// mean must not change with the technique on. Counting them, it was 24% brighter at a limit
+// of 3 and 95% at 2.
+TEST(Pass2GlassLight, KeepsTheMeanUnderADepthLimit) {
+  const RenderScene scene(pass2test::cornellBoxWithGlassCover());
+  const Pass1Solution solution = pass2test::solve(scene, 100'000);
+  constexpr int kSeeds = 8;
+  for (const int maxDepth : {2, 3}) {
+    std::vector<double> means[2];
+    for (int on = 0; on < 2; ++on) {
+      for (int k = 0; k < kSeeds; ++k) {
+        Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, 24, 24, 16, 70 + uint64_t(k));
+        s.maxDepth = maxDepth;
+        s.glassLight = on == 1;
+        means[on].push_back(
+            pass2test::layerMean(pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image));
+      }
+    }
+    const pass2test::MeanComparison c = pass2test::compareImageMeans(means[0], means[1]);
+    std::printf("max depth %d: image mean off %.5f, on %.5f (z %.2f)\n", maxDepth, c.a, c.b, c.z);
+    EXPECT_LT(std::fabs(c.z), 4.0) << "max depth " << maxDepth;
   }
 }
 

@@ -111,6 +111,22 @@ struct PixelStatistics {
   std::vector<double> imageMeans;  // the mean of each image, for a global test
 };
 
+// The image means of two sets of independent renders: each set's average, and the z score of
+// their difference (over the standard error from the spread of the means within each set).
+struct MeanComparison {
+  double a = 0, b = 0, z = 0;
+};
+inline MeanComparison compareImageMeans(const std::vector<double>& a, const std::vector<double>& b) {
+  MeanComparison c;
+  for (const double m : a) c.a += m / double(a.size());
+  for (const double m : b) c.b += m / double(b.size());
+  double spreadA = 0, spreadB = 0;
+  for (const double m : a) spreadA += (m - c.a) * (m - c.a) / double(a.size() - 1);
+  for (const double m : b) spreadB += (m - c.b) * (m - c.b) / double(b.size() - 1);
+  c.z = (c.b - c.a) / std::sqrt(spreadA / double(a.size()) + spreadB / double(b.size()));
+  return c;
+}
+
 inline PixelStatistics statistics(const std::vector<RenderedImage>& images) {
   PixelStatistics s;
   const size_t k = images.size();
