@@ -238,7 +238,8 @@ DirectLightSample LightSampler::sampleTriangle(uint32_t light, Vec3 reference, V
   const double omega = subtendedSolidAngle(triangle, reference);
   if (omega > 0.0) {
     // Uniform in solid angle: pdf 1 / omega, the point where the direction meets the plane.
-    s.direction = sampleSphericalTriangle(reference, vertex(triangle, 0), vertex(triangle, 1), vertex(triangle, 2), uPoint);
+    s.direction =
+        sampleSphericalTriangle(reference, vertex(triangle, 0), vertex(triangle, 1), vertex(triangle, 2), omega, uPoint);
     const float along = dot(s.direction, n);
     const float planeDistance = dot(vertex(triangle, 0) - reference, n);
     s.distance = planeDistance / along;

@@ -23,7 +23,6 @@ D3 normalize(D3 a) {
 }
 // Unit tangent at `from` of the great arc towards `to`.
 D3 arcTangent(D3 from, D3 to) { return normalize(to - from * dot(to, from)); }
-double angleBetween(D3 a, D3 b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
 
 }  // namespace
 
@@ -37,26 +36,25 @@ double sphericalTriangleSolidAngle(Vec3 reference, Vec3 p0, Vec3 p1, Vec3 p2) {
   return 2.0 * std::atan2(numerator, denominator);
 }
 
-Vec3 sampleSphericalTriangle(Vec3 reference, Vec3 p0, Vec3 p1, Vec3 p2, Vec2 u) {
+Vec3 sampleSphericalTriangle(Vec3 reference, Vec3 p0, Vec3 p1, Vec3 p2, double solidAngle, Vec2 u) {
   const D3 r = toD3(reference);
   const D3 A = normalize(toD3(p0) - r), B = normalize(toD3(p1) - r), C = normalize(toD3(p2) - r);
-  // Interior angles at the vertices and the area (spherical excess).
-  const double alpha = angleBetween(arcTangent(A, B), arcTangent(A, C));
-  const double beta = angleBetween(arcTangent(B, C), arcTangent(B, A));
-  const double gamma = angleBetween(arcTangent(C, A), arcTangent(C, B));
-  const double area = std::max(0.0, alpha + beta + gamma - 3.14159265358979323846);
+  // The interior angle alpha at A, by its cosine and sine (the arcs' unit tangents at A).
+  const D3 towardsB = arcTangent(A, B), towardsC = arcTangent(A, C);
+  const double cosAlpha = dot(towardsB, towardsC), sinAlpha = length(cross(towardsB, towardsC));
   const double cosC = dot(A, B);  // cosine of the arc AB (the side opposite C)
 
   // First choose the sub-triangle A B C' of area u.x * area: the point C' on arc AC.
-  const double subArea = double(u.x) * area;
-  const double s = std::sin(subArea - alpha), t = std::cos(subArea - alpha);
-  const double cosAlpha = std::cos(alpha), sinAlpha = std::sin(alpha);
+  // s, t: sine and cosine of (subArea - alpha).
+  const double subArea = double(u.x) * std::max(0.0, solidAngle);
+  const double sinSub = std::sin(subArea), cosSub = std::cos(subArea);
+  const double s = sinSub * cosAlpha - cosSub * sinAlpha, t = cosSub * cosAlpha + sinSub * sinAlpha;
   const double uu = t - cosAlpha;
   const double vv = s + sinAlpha * cosC;
   const double denominator = (vv * s + uu * t) * sinAlpha;
   double q = denominator != 0 ? ((vv * t - uu * s) * cosAlpha - vv) / denominator : 1.0;
   q = std::clamp(q, -1.0, 1.0);
-  const D3 cPrime = A * q + arcTangent(A, C) * std::sqrt(std::max(0.0, 1.0 - q * q));
+  const D3 cPrime = A * q + towardsC * std::sqrt(std::max(0.0, 1.0 - q * q));
   // Then a point on arc B C' with the cosine to B uniform in [cos(B C'), 1].
   const double z = 1.0 - double(u.y) * (1.0 - dot(cPrime, B));
   const D3 direction = B * z + arcTangent(B, cPrime) * std::sqrt(std::max(0.0, 1.0 - z * z));
