@@ -24,8 +24,8 @@ TEST(SphericalTriangle, SolidAngleOfKnownTriangles) {
   EXPECT_EQ(sphericalTriangleSolidAngle({0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 0, 1}), 0.0);  // seen edge-on
 }
 
-// Three triangles: a general one (about 1 sr), a small far one near the light sampler's
-// 1e-3 sr threshold, and a large close one (about 4 sr).
+// Three triangles: a general one (0.97 sr), a small far one (3.6e-4 sr, below the light
+// sampler's 1e-3 sr threshold for this sampling), and a large close one (5.2 sr).
 TEST(SphericalTriangle, SamplesAreUniformOverTheSubtendedSolidAngle) {
   struct Case {
     Vec3 p0, p1, p2, reference;
