@@ -117,22 +117,8 @@ TEST(Pass2GlassLight, KeepsTheMeanAndCutsTheNoiseUnderAGlassCover) {
 TEST(Pass2GlassLight, KeepsTheMeanUnderADepthLimit) {
   const RenderScene scene(pass2test::cornellBoxWithGlassCover());
   const Pass1Solution solution = pass2test::solve(scene, 100'000);
-  constexpr int kSeeds = 8;
-  for (const int maxDepth : {2, 3}) {
-    std::vector<double> means[2];
-    for (int on = 0; on < 2; ++on) {
-      for (int k = 0; k < kSeeds; ++k) {
-        Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, 24, 24, 16, 70 + uint64_t(k));
-        s.maxDepth = maxDepth;
-        s.glassLight = on == 1;
-        means[on].push_back(
-            pass2test::layerMean(pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image));
-      }
-    }
-    const pass2test::MeanComparison c = pass2test::compareImageMeans(means[0], means[1]);
-    std::printf("max depth %d: image mean off %.5f, on %.5f (z %.2f)\n", maxDepth, c.a, c.b, c.z);
-    EXPECT_LT(std::fabs(c.z), 4.0) << "max depth " << maxDepth;
-  }
+  pass2test::expectGuidedMeanKeptUnderDepthLimits(scene, solution, 8, 16, 70,
+                                                  [](Pass2Settings& s, bool on) { s.glassLight = on; });
 }
 
 // The technique draws no random numbers of its own: images stay a function of (seed, pixel,

@@ -135,7 +135,6 @@ TEST(Pass2MirrorLight, FirstPassOfTheMirrorRoomIsNotDark) {
   EXPECT_NEAR(a / b, 1.0, 0.10);
 }
 
-}  // namespace
 // Under a depth limit the mirror light may make only paths the gather can make too: from a
 // vertex at depth d it ends at the emitter at depth d + 2. At a limit of 2 that is the first
 // bounce's light by way of the mirror block, not the second's; counted, the second bounce's
@@ -143,22 +142,9 @@ TEST(Pass2MirrorLight, FirstPassOfTheMirrorRoomIsNotDark) {
 TEST(Pass2MirrorLight, KeepsTheMeanUnderADepthLimit) {
   const RenderScene scene(pass2test::cornellBoxWithMirrorBlock());
   const Pass1Solution solution = pass2test::solve(scene, 100'000);
-  constexpr int kSeeds = 16;
-  for (const int maxDepth : {2, 3}) {
-    std::vector<double> means[2];
-    for (int on = 0; on < 2; ++on) {
-      for (int k = 0; k < kSeeds; ++k) {
-        Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, 24, 24, 32, 90 + uint64_t(k));
-        s.maxDepth = maxDepth;
-        s.mirrorLight = on == 1;
-        means[on].push_back(
-            pass2test::layerMean(pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image));
-      }
-    }
-    const pass2test::MeanComparison c = pass2test::compareImageMeans(means[0], means[1]);
-    std::printf("max depth %d: image mean off %.5f, on %.5f (z %.2f)\n", maxDepth, c.a, c.b, c.z);
-    EXPECT_LT(std::fabs(c.z), 4.0) << "max depth " << maxDepth;
-  }
+  pass2test::expectGuidedMeanKeptUnderDepthLimits(scene, solution, 16, 32, 90,
+                                                  [](Pass2Settings& s, bool on) { s.mirrorLight = on; });
 }
 
+}  // namespace
 }  // namespace twopass

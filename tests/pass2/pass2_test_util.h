@@ -1,9 +1,12 @@
 // Scenes, pass-1 solutions and image statistics shared by the pass-2 tests.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -125,6 +128,37 @@ inline MeanComparison compareImageMeans(const std::vector<double>& a, const std:
   for (const double m : b) spreadB += (m - c.b) * (m - c.b) / double(b.size() - 1);
   c.z = (c.b - c.a) / std::sqrt(spreadA / double(a.size()) + spreadB / double(b.size()));
   return c;
+}
+
+// `guided` renders of the Cornell camera (24 x 24, `spp`, seeds seedBase .. seedBase + seeds - 1)
+// with a setting off and on: `set(settings, on)` applies it. Returns the image means compared.
+inline MeanComparison compareGuidedOffAndOn(const RenderScene& scene, const Pass1Solution& solution, int seeds,
+                                            int spp, uint64_t seedBase,
+                                            const std::function<void(Pass2Settings&, bool)>& set) {
+  std::vector<double> means[2];
+  for (int on = 0; on < 2; ++on) {
+    for (int k = 0; k < seeds; ++k) {
+      Pass2Settings s = pass2Settings(GatherMode::Guided, 24, 24, spp, seedBase + uint64_t(k));
+      set(s, on == 1);
+      means[on].push_back(layerMean(renderPass2(scene, solution, kCornellCamera, s).image));
+    }
+  }
+  return compareImageMeans(means[0], means[1]);
+}
+
+// A technique (`enable(settings, on)`) must not change guided's image mean under depth limits 2
+// and 3: near the limit it may make only paths the gather can make too.
+inline void expectGuidedMeanKeptUnderDepthLimits(const RenderScene& scene, const Pass1Solution& solution, int seeds,
+                                                 int spp, uint64_t seedBase,
+                                                 const std::function<void(Pass2Settings&, bool)>& enable) {
+  for (const int maxDepth : {2, 3}) {
+    const MeanComparison c = compareGuidedOffAndOn(scene, solution, seeds, spp, seedBase, [&](Pass2Settings& s, bool on) {
+      s.maxDepth = maxDepth;
+      enable(s, on);
+    });
+    std::printf("max depth %d: image mean off %.5f, on %.5f (z %.2f)\n", maxDepth, c.a, c.b, c.z);
+    EXPECT_LT(std::fabs(c.z), 4.0) << "max depth " << maxDepth;
+  }
 }
 
 inline PixelStatistics statistics(const std::vector<RenderedImage>& images) {
