@@ -9,7 +9,8 @@
 //
 // Two-pass budgets cover pass 1 and pass 2 as `twopass render --time` splits them: pass 1
 // gets --pass1-share of the budget (default final 0.25, guided 0.1) and may run on to 0.75 of
-// it to finish its incremental phase, pass 2 what is left (gather tables included); the
+// it to finish its incremental phase (TimedPass1 in pass2_settings.h; guided's pass 1 shoots
+// smaller iterations), pass 2 what is left (gather tables included); the
 // first-pass method spends the whole budget on pass 1. The reference is cached in
 // bench/cache/<scene>-<camera>-<W>x<H>-<spp>spp.exr (git-ignored) unless --reference is given.
 #include <OpenImageIO/imagebuf.h>
@@ -122,9 +123,11 @@ struct View {
 };
 
 // As `twopass render --time B`: `budget` is pass 1's share, and the incremental phase may
-// run on to `incrementalBudget` (0.75 B there).
-Pass1Solution timedPass1(const View& view, double budget, double incrementalBudget = 0) {
+// run on to `incrementalBudget` (0.75 B there); `particlesPerIteration` 0: pass 1's default.
+Pass1Solution timedPass1(const View& view, double budget, double incrementalBudget = 0,
+                         uint64_t particlesPerIteration = 0) {
   Pass1Settings settings;
+  if (particlesPerIteration > 0) settings.timedParticlesPerIteration = particlesPerIteration;
   settings.seed = view.options.seed;
   settings.timeBudgetSeconds = budget;
   settings.incrementalTimeBudgetSeconds = incrementalBudget;
@@ -165,14 +168,16 @@ Measurement measure(const View& view, const std::string& method, double budget, 
     m.spp = settings.samplesPerPixel;
     image = renderFirstPassImage(view.scene, solution, view.camera, settings);
   } else {
-    const double share = view.options.pass1Share > 0 ? view.options.pass1Share : method == "guided" ? 0.1 : 0.25;
-    const Pass1Solution solution = timedPass1(view, budget * share, budget * 0.75);
+    const GatherMode mode = method == "final" ? GatherMode::Final : GatherMode::Guided;
+    const double share = view.options.pass1Share > 0 ? view.options.pass1Share : TimedPass1::share(mode);
+    const Pass1Solution solution = timedPass1(view, budget * share, budget * TimedPass1::kIncrementalShare,
+                                              TimedPass1::particlesPerIteration(mode));
     m.pass1 = solution.statistics.seconds;
     m.particles = solution.statistics.particles;
     Pass2Settings settings;
     settings.width = view.options.width;
     settings.height = view.options.height;
-    settings.mode = method == "final" ? GatherMode::Final : GatherMode::Guided;
+    settings.mode = mode;
     settings.seed = view.options.seed;
     settings.samplesPerPixel = 0;
     settings.timeBudgetSeconds = std::max(1e-3, budget - secondsSince(start));

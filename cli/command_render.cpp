@@ -26,16 +26,6 @@ constexpr int kDefaultWidth = 640;
 constexpr int kDefaultPathSamples = 64;
 constexpr int kDefaultFirstPassSamples = 4;  // jitter and Fresnel choices only: no noise to average
 constexpr int kDefaultGatherSamples = 16;
-// Under --time, how much of the whole budget a pass 1 may take to finish its incremental
-// phase (past --pass1-share): a final image with most of the light unshot is 20% too dark
-// (the office at 2 s), one with fewer samples is only noisier.
-constexpr double kIncrementalShare = 0.75;
-// Default pass-1 shares of --time. Measured on the kitchen (bench/SPEED_ACCURACY.md), path /
-// method relative MSE at 4 and 16 s: final 0.25: 9.7x, 3.5x, 0.5: 7.8x, 3.0x; guided 0.25:
-// 0.77x, 0.70x, 0.1: 0.98x, 0.98x (a larger pass 1 makes every guided sample dearer: more
-// links to sum, and guided does not read pass 1's values, only its sampling hints).
-constexpr double kFinalPass1Share = 0.25, kGuidedPass1Share = 0.1;
-
 std::filesystem::path defaultScene() {
   return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
 }
@@ -111,12 +101,14 @@ MethodResult renderPath(const RenderJob& job) {
 // The solution an earlier frame made, else --pass1 FILE loaded or pass 1 computed within
 // `timeBudgetSeconds` (0: by particles).
 const Pass1Solution& obtainPass1(const RenderJob& job, double timeBudgetSeconds,
-                                 const Pass1IterationCallback& onIteration, double incrementalTimeBudgetSeconds = 0) {
+                                 const Pass1IterationCallback& onIteration, double incrementalTimeBudgetSeconds = 0,
+                                 uint64_t timedParticlesPerIteration = 0) {
   job.shared.reused = job.shared.solution.has_value();
   if (job.shared.reused) return *job.shared.solution;
   if (!job.options.pass1File.empty()) return job.shared.solution.emplace(loadSolution(job.options.pass1File, job.scene));
-  const Pass1Settings settings =
+  Pass1Settings settings =
       makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed, incrementalTimeBudgetSeconds);
+  if (timedParticlesPerIteration > 0) settings.timedParticlesPerIteration = timedParticlesPerIteration;
   const Pass1Solution& solution = job.shared.solution.emplace(
       solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration));
   warnIfPass1Unfinished(solution, job.cancel.cancelled());
@@ -159,17 +151,16 @@ MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesy
   return {std::move(image), describePass1(job, solution), job.cancel.cancelled()};
 }
 
-// Pass 1 (or its file), then the per-pixel final gather. Under --time, pass 1 gets
-// --pass1-share of the budget, and may run on to kIncrementalShare of it to finish its
-// incremental phase; pass 2 gets whatever is left.
+// Pass 1 (or its file), then the per-pixel final gather. Under --time, the budget is shared
+// as TimedPass1 says (pass2_settings.h), with --pass1-share for pass 1's share.
 MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   const auto start = std::chrono::steady_clock::now();
   const double budget = job.options.timeBudgetSeconds;
   const bool computePass1 = job.options.pass1File.empty() && !job.shared.solution;
-  const double share =
-      job.options.pass1TimeShare.value_or(mode == GatherMode::Guided ? kGuidedPass1Share : kFinalPass1Share);
-  const Pass1Solution& solution = obtainPass1(job, computePass1 ? budget * share : 0, {},
-                                              computePass1 ? budget * kIncrementalShare : 0);
+  const double share = job.options.pass1TimeShare.value_or(TimedPass1::share(mode));
+  const Pass1Solution& solution =
+      obtainPass1(job, computePass1 ? budget * share : 0, {}, computePass1 ? budget * TimedPass1::kIncrementalShare : 0,
+                  TimedPass1::particlesPerIteration(mode));
   // Interrupted during pass 1: the rough image is all there is to show.
   if (job.cancel.cancelled())
     return {renderFirstPassImage(job.scene, solution, job.camera, firstPassSettings(job, true)),

@@ -335,7 +335,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   uint64_t perIteration = used.particlesPerIteration;
   if (perIteration == 0)
     perIteration = used.particles > 0 ? std::max<uint64_t>(10000, used.particles / 8)
-                                      : std::max<uint64_t>(200000, h.patches().size());
+                                      : std::max<uint64_t>(used.timedParticlesPerIteration, h.patches().size());
   used.particlesPerIteration = perIteration;
   sol_.sceneHash = hashSceneForPass1(scene_);
   minArea_ = used.minAreaFraction * h.totalDiffuseArea();

@@ -15,6 +15,30 @@ enum class GatherMode : uint8_t {
   Guided,
 };
 
+// How a two-pass render under a time budget B shares it (`twopass render --time` and the
+// speed-against-accuracy chart): pass 1 gets share x B, and may run on to kIncrementalShare x B
+// to finish its incremental phase (a final image with most of the light unshot is 20% too
+// dark: the office at 2 s; one with fewer samples is only noisier); pass 2 gets the rest.
+// Shares measured on the kitchen (bench/SPEED_ACCURACY.md), path / method relative MSE at 4
+// and 16 s: final 0.25: 9.7x, 3.5x, 0.5: 7.8x, 3.0x; guided 0.25: 0.77x, 0.70x, 0.1: 0.98x,
+// 0.98x (a larger pass 1 makes every guided sample dearer: more links to sum, and guided does
+// not read pass 1's values, only its sampling hints).
+// Guided's pass 1 also shoots smaller iterations (Pass1Settings::timedParticlesPerIteration):
+// at the usual 200,000 its incremental phase alone took 500,000 particles and 0.45 s on the
+// kitchen, half of a 1 s budget. Kitchen, guided, 160 x 90, mean relative MSE of seeds 1 and
+// 2 at --time 1 / 2 / 4 / 16: 200,000: 0.108 / 0.0349 / 0.0146 / 0.00369; 50,000: 0.079 /
+// 0.0320 / 0.0153 / 0.00377; 25,000: 0.076 / 0.0335 / 0.0153 / 0.00364.
+struct TimedPass1 {
+  static constexpr double kIncrementalShare = 0.75;
+  static constexpr double kFinalShare = 0.25, kGuidedShare = 0.1;
+  static constexpr uint64_t kGuidedParticlesPerIteration = 50'000;
+  static constexpr double share(GatherMode mode) { return mode == GatherMode::Guided ? kGuidedShare : kFinalShare; }
+  // 0: pass 1's own default.
+  static constexpr uint64_t particlesPerIteration(GatherMode mode) {
+    return mode == GatherMode::Guided ? kGuidedParticlesPerIteration : 0;
+  }
+};
+
 struct Pass2Settings {
   int width = 640, height = 480;
   // Samples per pixel; with a time budget the maximum (0 = as many as the time allows).
