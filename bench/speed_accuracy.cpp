@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
@@ -123,11 +124,11 @@ struct View {
 };
 
 // As `twopass render --time B`: `budget` is pass 1's share, and the incremental phase may
-// run on to `incrementalBudget` (0.75 B there); `particlesPerIteration` 0: pass 1's default.
+// run on to `incrementalBudget` (0.75 B there); `mode`: whose pass-1 iterations (TimedPass1).
 Pass1Solution timedPass1(const View& view, double budget, double incrementalBudget = 0,
-                         uint64_t particlesPerIteration = 0) {
+                         std::optional<GatherMode> mode = std::nullopt) {
   Pass1Settings settings;
-  if (particlesPerIteration > 0) settings.timedParticlesPerIteration = particlesPerIteration;
+  if (mode) TimedPass1::applyTo(*mode, settings);
   settings.seed = view.options.seed;
   settings.timeBudgetSeconds = budget;
   settings.incrementalTimeBudgetSeconds = incrementalBudget;
@@ -171,7 +172,7 @@ Measurement measure(const View& view, const std::string& method, double budget, 
     const GatherMode mode = method == "final" ? GatherMode::Final : GatherMode::Guided;
     const double share = view.options.pass1Share > 0 ? view.options.pass1Share : TimedPass1::share(mode);
     const Pass1Solution solution = timedPass1(view, budget * share, budget * TimedPass1::kIncrementalShare,
-                                              TimedPass1::particlesPerIteration(mode));
+                                              mode);
     m.pass1 = solution.statistics.seconds;
     m.particles = solution.statistics.particles;
     Pass2Settings settings;

@@ -102,13 +102,13 @@ MethodResult renderPath(const RenderJob& job) {
 // `timeBudgetSeconds` (0: by particles).
 const Pass1Solution& obtainPass1(const RenderJob& job, double timeBudgetSeconds,
                                  const Pass1IterationCallback& onIteration, double incrementalTimeBudgetSeconds = 0,
-                                 uint64_t timedParticlesPerIteration = 0) {
+                                 std::optional<GatherMode> mode = std::nullopt) {
   job.shared.reused = job.shared.solution.has_value();
   if (job.shared.reused) return *job.shared.solution;
   if (!job.options.pass1File.empty()) return job.shared.solution.emplace(loadSolution(job.options.pass1File, job.scene));
   Pass1Settings settings =
       makePass1Settings(job.options.pass1, timeBudgetSeconds, job.options.seed, incrementalTimeBudgetSeconds);
-  if (timedParticlesPerIteration > 0) settings.timedParticlesPerIteration = timedParticlesPerIteration;
+  if (mode) TimedPass1::applyTo(*mode, settings);
   const Pass1Solution& solution = job.shared.solution.emplace(
       solvePass1(job.scene, settings, job.progress.callback(), &job.cancel, onIteration));
   warnIfPass1Unfinished(solution, job.cancel.cancelled());
@@ -160,7 +160,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   const double share = job.options.pass1TimeShare.value_or(TimedPass1::share(mode));
   const Pass1Solution& solution =
       obtainPass1(job, computePass1 ? budget * share : 0, {}, computePass1 ? budget * TimedPass1::kIncrementalShare : 0,
-                  TimedPass1::particlesPerIteration(mode));
+                  mode);
   // Interrupted during pass 1: the rough image is all there is to show.
   if (job.cancel.cancelled())
     return {renderFirstPassImage(job.scene, solution, job.camera, firstPassSettings(job, true)),

@@ -38,9 +38,11 @@ struct Pass1Settings {
 
   // Particles per regular iteration (incremental steps take a share proportional to
   // their unshot power, at least a fiftieth of this). 0: particles / 8, at least 10,000;
-  // without a particle budget, the patch count, at least timedParticlesPerIteration.
+  // without a particle budget, timedParticlesPerIteration, and at least the patch count
+  // where timedIterationsCoverPatches (one particle per patch and iteration).
   uint64_t particlesPerIteration = 0;
   uint64_t timedParticlesPerIteration = 200'000;
+  bool timedIterationsCoverPatches = true;
   // Incremental (progressive) steps until the unshot power is below this fraction of the
   // emitted power and of all the power diffuse surfaces have reflected so far, then regular
   // steps averaged by their sample weights. The second bound matters where most of the

@@ -334,8 +334,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   // of time-bounded runs, so the rule stays.
   uint64_t perIteration = used.particlesPerIteration;
   if (perIteration == 0)
-    perIteration = used.particles > 0 ? std::max<uint64_t>(10000, used.particles / 8)
-                                      : std::max<uint64_t>(used.timedParticlesPerIteration, h.patches().size());
+    perIteration = used.particles > 0                ? std::max<uint64_t>(10000, used.particles / 8)
+                   : used.timedIterationsCoverPatches ? std::max<uint64_t>(used.timedParticlesPerIteration,
+                                                                            h.patches().size())
+                                                      : std::max<uint64_t>(used.timedParticlesPerIteration, 1000);
   used.particlesPerIteration = perIteration;
   sol_.sceneHash = hashSceneForPass1(scene_);
   minArea_ = used.minAreaFraction * h.totalDiffuseArea();

@@ -3,6 +3,8 @@
 
 #include <cstdint>
 
+#include "pass1_hmcr/pass1_settings.h"
+
 namespace twopass {
 
 // What a gather ray returns at the diffuse surface it hits.
@@ -23,19 +25,25 @@ enum class GatherMode : uint8_t {
 // and 16 s: final 0.25: 9.7x, 3.5x, 0.5: 7.8x, 3.0x; guided 0.25: 0.77x, 0.70x, 0.1: 0.98x,
 // 0.98x (a larger pass 1 makes every guided sample dearer: more links to sum, and guided does
 // not read pass 1's values, only its sampling hints).
-// Guided's pass 1 also shoots smaller iterations (Pass1Settings::timedParticlesPerIteration):
-// at the usual 200,000 its incremental phase alone took 500,000 particles and 0.45 s on the
-// kitchen, half of a 1 s budget. Kitchen, guided, 160 x 90, mean relative MSE of seeds 1 and
-// 2 at --time 1 / 2 / 4 / 16: 200,000: 0.108 / 0.0349 / 0.0146 / 0.00369; 50,000: 0.079 /
-// 0.0320 / 0.0153 / 0.00377; 25,000: 0.076 / 0.0335 / 0.0153 / 0.00364.
+// Guided's pass 1 also shoots smaller iterations, and not necessarily one particle per patch
+// (Pass1Settings::timedParticlesPerIteration, timedIterationsCoverPatches): it is only a guide,
+// and at the usual 200,000 (or the patch count) its incremental phase alone took 500,000
+// particles and 0.45 s on the kitchen, half of a 1 s budget, and 2.36M particles and 4.2 s of
+// 15 on the 1M-triangle country kitchen. Mean relative MSE of seeds 1 and 2, 160 x 90:
+//   kitchen --time 1 / 2 / 4 / 16:  200,000: 0.108 / 0.0349 / 0.0146 / 0.00369
+//                                    50,000: 0.079 / 0.0320 / 0.0153 / 0.00377
+//                                    25,000: 0.076 / 0.0335 / 0.0153 / 0.00364
+//   country kitchen --time 15: the patch count (about a million): 0.0127; 50,000: 0.0107
 struct TimedPass1 {
   static constexpr double kIncrementalShare = 0.75;
   static constexpr double kFinalShare = 0.25, kGuidedShare = 0.1;
   static constexpr uint64_t kGuidedParticlesPerIteration = 50'000;
   static constexpr double share(GatherMode mode) { return mode == GatherMode::Guided ? kGuidedShare : kFinalShare; }
-  // 0: pass 1's own default.
-  static constexpr uint64_t particlesPerIteration(GatherMode mode) {
-    return mode == GatherMode::Guided ? kGuidedParticlesPerIteration : 0;
+  // Guided's iterations, as above; final keeps pass 1's defaults.
+  static void applyTo(GatherMode mode, Pass1Settings& settings) {
+    if (mode != GatherMode::Guided) return;
+    settings.timedParticlesPerIteration = kGuidedParticlesPerIteration;
+    settings.timedIterationsCoverPatches = false;
   }
 };
 

@@ -13,6 +13,7 @@
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass1_hmcr/solution_file.h"
 #include "pass1_test_scenes.h"
+#include "scene/scene_builder.h"
 
 namespace twopass {
 namespace {
@@ -259,6 +260,35 @@ TEST(Pass1Stopping, IncrementalPhaseMayRunOnPastAShortBudget) {
   EXPECT_EQ(s.statistics.iterations, s.statistics.incrementalIterations);
   EXPECT_LT(s.statistics.unshotFraction, settings.incrementalUnshotFraction);
   EXPECT_LT(energyImbalance(s.statistics), 1e-6);
+}
+
+// How many particles a time-bounded iteration shoots: timedParticlesPerIteration, and at least
+// one per patch unless timedIterationsCoverPatches is off (guided's pass 1, pass2_settings.h).
+// One iteration of the furnace with 1,200 small tiles floating in it, so that the patch count
+// is above the per-iteration number.
+TEST(Pass1Stopping, TimedIterationsCoverEveryPatchUnlessTurnedOff) {
+  SceneDescription d = furnace();
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 30; ++j) {
+      const float x = 0.05f + 0.0225f * float(i), z = 0.1f + 0.025f * float(j), y = 0.3f + 0.01f * float(i % 7);
+      addQuad(d, {x, y, z}, {x + 0.01f, y, z}, {x + 0.01f, y, z + 0.01f}, {x, y, z + 0.01f}, 0, "tile");
+    }
+  RenderScene scene(d);
+  Pass1Settings settings;
+  settings.particles = 0;
+  settings.timeBudgetSeconds = 120;  // generous: one iteration takes well under a second
+  settings.maxIterations = 1;
+  settings.timedParticlesPerIteration = 1'000;
+  const Pass1Solution covering = solvePass1(scene, settings);
+  const uint64_t patches = covering.hierarchy.patches().size();
+  ASSERT_GT(patches, 1'200u);
+  EXPECT_EQ(covering.statistics.particles, patches);
+  EXPECT_EQ(covering.settings.particlesPerIteration, patches);
+  settings.timedIterationsCoverPatches = false;
+  const Pass1Solution guide = solvePass1(scene, settings);
+  EXPECT_EQ(guide.statistics.particles, 1'000u);
+  EXPECT_EQ(guide.settings.particlesPerIteration, 1'000u);
+  EXPECT_LT(energyImbalance(guide.statistics), 1e-6);
 }
 
 }  // namespace
