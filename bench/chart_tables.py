@@ -4,8 +4,9 @@
 usage: bench/chart_tables.py bench/charts/NAME.csv [--reference-spp N]
 
 Prints the per-point table (method, budget, wall and pass-1 seconds, particles, spp, relative
-MSE, RMSE, mean relative bias) and the equal-time ratios path / final and path / guided: at
-equal budget, and at equal wall time, where path's curve is interpolated log-log at the
+MSE, RMSE, mean relative bias; means over the seeds of a --seeds run, relative MSE with its
+standard error) and the equal-time ratios path / final and path / guided: at equal budget (with
+the ratio's standard error from the two points' where there are several seeds), and at equal wall time, where path's curve is interpolated log-log at the
 method's measured wall time (beyond its last point path's error is scaled as 1 / t).
 
 With --reference-spp N (the reference was rendered by the path tracer at N spp, as
@@ -28,6 +29,26 @@ def particles(value):
 
 def number(x):
     return f"{x:.3g}"
+
+
+def stderr_of(row):
+    """The standard error of a point's mean relative MSE (0: one seed, or an older CSV)."""
+    return float(row.get("rel_mse_stderr") or 0)
+
+
+def mse_cell(row):
+    se = stderr_of(row)
+    return number(float(row["rel_mse"])) + (f" ± {se:.2g}" if se > 0 else "")
+
+
+def ratio_cell(path_row, row):
+    """path / method at equal budget, with the ratio's standard error where both have one."""
+    p, m = float(path_row["rel_mse"]), float(row["rel_mse"])
+    ratio = p / m
+    sp, sm = stderr_of(path_row), stderr_of(row)
+    if sp > 0 and sm > 0:
+        return f"{ratio:.2f}x ± {ratio * math.hypot(sp / p, sm / m):.2f}"
+    return f"{ratio:.2f}x"
 
 
 def path_error_at(path_points, wall):
@@ -86,7 +107,7 @@ def main():
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         print(f"| {r['method']} | {float(r['budget_s']):g} | {float(r['wall_s']):.2f} | {float(r['pass1_s']):.2f} | "
-              f"{particles(r['pass1_particles'])} | {r['spp']} | {number(float(r['rel_mse']))} | "
+              f"{particles(r['pass1_particles'])} | {r['spp']} | {mse_cell(r)} | "
               f"{number(float(r['rmse']))} | {100 * float(r['mean_rel_bias']):+.2f}% |")
     path = {float(r["budget_s"]): r for r in rows if r["method"] == "path"}
     path_points = [(float(r["wall_s"]), float(r["rel_mse"])) for r in path.values()]
@@ -105,7 +126,7 @@ def main():
                 cells += ["-", "-"]
                 continue
             error = float(point["rel_mse"])
-            cells.append(f"{float(path[budget]['rel_mse']) / error:.2f}x")
+            cells.append(ratio_cell(path[budget], point))
             cells.append(f"{path_error_at(path_points, float(point['wall_s'])) / error:.2f}x")
         print(f"| {budget:g} | " + " | ".join(cells) + " |")
     if reference_spp:

@@ -5,7 +5,10 @@
 //
 //   build-chart/speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]
 //       [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]
-//       [--methods firstpass,final,guided,path] [--seed N]
+//       [--methods firstpass,final,guided,path] [--seed N] [--seeds K]
+//
+// With --seeds K every point is rendered K times, with seeds N .. N + K - 1; the CSV and the
+// chart give the means and the standard error of the mean relative MSE (error bars).
 //
 // Two-pass budgets cover pass 1 and pass 2 as `twopass render --time` splits them: pass 1
 // gets --pass1-share of the budget (default final 0.25, guided 0.1) and may run on to 0.75 of
@@ -59,6 +62,7 @@ struct Options {
   fs::path outDir = fs::path(TWOPASS_SOURCE_DIR) / "bench" / "charts";
   std::string name;
   uint64_t seed = 1;
+  int seeds = 1;
   std::vector<std::string> methods{"firstpass", "final", "guided", "path"};
 };
 
@@ -88,6 +92,10 @@ Options parseOptions(int argc, char** argv) {
     else if (arg == "--out") options.outDir = value();
     else if (arg == "--name") options.name = value();
     else if (arg == "--seed") options.seed = std::stoull(value());
+    else if (arg == "--seeds") {
+      options.seeds = std::stoi(value());
+      if (options.seeds < 1 || options.seeds > 100) throw InputError("--seeds wants 1 to 100");
+    }
     else if (arg == "--methods") {
       options.methods.clear();
       std::stringstream list(value());
@@ -115,7 +123,30 @@ struct Measurement {
   int spp = 0;
   uint64_t particles = 0;
   ImageComparison error;
+  int seeds = 1;
+  double relativeMseStdErr = 0;  // of the mean over the seeds (0 for one seed)
 };
+
+// The mean of one point's renders with different seeds (spp and particles rounded).
+Measurement averaged(const std::vector<Measurement>& runs) {
+  Measurement mean = runs.front();
+  const double n = double(runs.size());
+  double wall = 0, pass1 = 0, spp = 0, particles = 0, mse = 0, rmse = 0, bias = 0, squares = 0;
+  for (const Measurement& m : runs) {
+    wall += m.wall, pass1 += m.pass1, spp += m.spp, particles += double(m.particles);
+    mse += m.error.relativeMse, rmse += m.error.rmse, bias += m.error.meanRelativeBias;
+    squares += m.error.relativeMse * m.error.relativeMse;
+  }
+  mean.seeds = int(runs.size());
+  mean.wall = wall / n, mean.pass1 = pass1 / n, mean.spp = int(std::lround(spp / n));
+  mean.particles = uint64_t(std::llround(particles / n));
+  mean.error.relativeMse = mse / n, mean.error.rmse = rmse / n, mean.error.meanRelativeBias = bias / n;
+  if (runs.size() > 1) {
+    const double variance = std::max(0.0, (squares - mse * mse / n) / (n - 1));
+    mean.relativeMseStdErr = std::sqrt(variance / n);
+  }
+  return mean;
+}
 
 struct View {
   const RenderScene& scene;
@@ -302,6 +333,12 @@ void drawChart(const std::vector<Measurement>& results, const std::string& title
     for (const Measurement* m : curve) {
       const int x = px(m->wall), y = py(m->error.relativeMse);
       IBA::render_box(chart, x - 4, y - 4, x + 4, y + 4, colour.rgb(), true);
+      const double low = m->error.relativeMse - m->relativeMseStdErr, high = m->error.relativeMse + m->relativeMseStdErr;
+      if (m->relativeMseStdErr > 0 && low > 0) {  // one standard error of the mean
+        thickLine(chart, x, py(low), x, py(high), colour, 1);
+        thickLine(chart, x - 6, py(low), x + 6, py(low), colour, 1);
+        thickLine(chart, x - 6, py(high), x + 6, py(high), colour, 1);
+      }
     }
     thickLine(chart, left + plotW + 15, legendY - 5, left + plotW + 45, legendY - 5, colour, 3);
     drawText(chart, left + plotW + 52, legendY, method, 16, ink);
@@ -370,12 +407,25 @@ int run(int argc, char** argv) {
               "rmse", "rel_bias");
   for (double budget : options.budgets)
     for (const std::string& method : options.methods) {
-      RenderedImage image;
-      Measurement m = measure(view, method, budget, image);
-      m.error = compareImages(image, reference);
-      std::printf("%-9s %8.2f %8.3f %8.3f %6d %10.3e %10.3e %+10.4f\n", method.c_str(), budget, m.wall, m.pass1, m.spp,
-                  m.error.relativeMse, m.error.rmse, m.error.meanRelativeBias);
-      std::fflush(stdout);
+      RenderedImage image;  // the first seed's, for the sheet
+      std::vector<Measurement> runs;
+      for (int k = 0; k < options.seeds; ++k) {
+        Options seeded = options;
+        seeded.seed = options.seed + uint64_t(k);
+        RenderedImage render;
+        Measurement run = measure(View{scene, camera, seeded}, method, budget, render);
+        run.error = compareImages(render, reference);
+        std::printf("%-9s %8.2f %8.3f %8.3f %6d %10.3e %10.3e %+10.4f", method.c_str(), budget, run.wall, run.pass1,
+                    run.spp, run.error.relativeMse, run.error.rmse, run.error.meanRelativeBias);
+        std::printf(options.seeds > 1 ? "  (seed %llu)\n" : "\n", static_cast<unsigned long long>(seeded.seed));
+        std::fflush(stdout);
+        runs.push_back(run);
+        if (k == 0) image = std::move(render);
+      }
+      const Measurement m = averaged(runs);
+      if (options.seeds > 1)
+        std::printf("%-9s %8.2f mean of %d: relative MSE %.3e +- %.1e\n", method.c_str(), budget, m.seeds,
+                    m.error.relativeMse, m.relativeMseStdErr);
       results.push_back(m);
       // The sheet shows the largest budget's images.
       if (budget >= sheetBudget && m.method == "firstpass") sheetFirstPass = image, sheetBudget = budget;
@@ -384,10 +434,11 @@ int run(int argc, char** argv) {
 
   const fs::path csv = options.outDir / (options.name + ".csv");
   std::ofstream out(csv);
-  out << "method,budget_s,wall_s,pass1_s,spp,rel_mse,rmse,mean_rel_bias,pass1_particles\n";
+  out << "method,budget_s,wall_s,pass1_s,spp,rel_mse,rmse,mean_rel_bias,pass1_particles,seeds,rel_mse_stderr\n";
   for (const Measurement& m : results)
     out << m.method << ',' << m.budget << ',' << m.wall << ',' << m.pass1 << ',' << m.spp << ','
-        << m.error.relativeMse << ',' << m.error.rmse << ',' << m.error.meanRelativeBias << ',' << m.particles << '\n';
+        << m.error.relativeMse << ',' << m.error.rmse << ',' << m.error.meanRelativeBias << ',' << m.particles << ','
+        << m.seeds << ',' << m.relativeMseStdErr << '\n';
   out.close();
   if (!out) throw SystemError("cannot write " + csv.string());
 
@@ -396,8 +447,11 @@ int run(int argc, char** argv) {
     std::map<std::string, double> error;
     for (const Measurement& m : results)
       if (m.budget == budget) error[m.method] = m.error.relativeMse;
-    std::printf("budget %g s: path/final %.2fx, path/guided %.2fx, path/firstpass %.2fx\n", budget,
-                error["path"] / error["final"], error["path"] / error["guided"], error["path"] / error["firstpass"]);
+    if (!error.count("path")) continue;
+    std::printf("budget %g s:", budget);
+    for (const char* method : {"final", "guided", "firstpass"})
+      if (error.count(method)) std::printf(" path/%s %.2fx", method, error["path"] / error[method]);
+    std::printf("\n");
   }
 
   const std::string title = options.name + ", " + std::to_string(options.width) + "x" +

@@ -328,10 +328,12 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
   sol_.statistics.rays += h.leakGuardRays();
-  // A time-bounded run shoots at least one particle per patch per iteration. The per-iteration
-  // bookkeeping no longer sweeps every patch (active_sets.h: about 15 ms an iteration on the
-  // 1M-triangle country kitchen, 62 ms before), but a smaller count would change the results
-  // of time-bounded runs, so the rule stays.
+  // A time-bounded run shoots at least one particle per patch per iteration unless told not to
+  // (timedIterationsCoverPatches: guided's pass 1, a sampling guide only, where on the
+  // 1M-triangle country kitchen the rule made the incremental phase alone 2.36M particles).
+  // The per-iteration bookkeeping no longer sweeps every patch (active_sets.h: about 15 ms an
+  // iteration there, 62 ms before), but a smaller count would change the results of
+  // time-bounded runs, so the rule stays the default.
   uint64_t perIteration = used.particlesPerIteration;
   if (perIteration == 0)
     perIteration = used.particles > 0                ? std::max<uint64_t>(10000, used.particles / 8)

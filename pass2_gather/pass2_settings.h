@@ -33,7 +33,7 @@ enum class GatherMode : uint8_t {
 //   kitchen --time 1 / 2 / 4 / 16:  200,000: 0.108 / 0.0349 / 0.0146 / 0.00369
 //                                    50,000: 0.079 / 0.0320 / 0.0153 / 0.00377
 //                                    25,000: 0.076 / 0.0335 / 0.0153 / 0.00364
-//   country kitchen --time 15: the patch count (about a million): 0.0127; 50,000: 0.0107
+//   country kitchen --time 15: the patch count: 0.0127; 50,000: 0.0107
 struct TimedPass1 {
   static constexpr double kIncrementalShare = 0.75;
   static constexpr double kFinalShare = 0.25, kGuidedShare = 0.1;
