@@ -172,7 +172,7 @@ FirstPassImageSettings firstPassSettings(const View& view) {
   settings.width = view.options.width;
   settings.height = view.options.height;
   settings.seed = view.options.seed;
-  return settings;  // 4 jittered spp: the image has no noise of its own to average
+  return settings;  // the library's 16 jittered spp
 }
 
 // One render with `method` under `budget` seconds; `image` receives the picture.

@@ -1,4 +1,5 @@
 // `twopass render`: load, build the render-ready scene, run a method, write every output.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -24,7 +25,9 @@ namespace {
 
 constexpr int kDefaultWidth = 640;
 constexpr int kDefaultPathSamples = 64;
-constexpr int kDefaultFirstPassSamples = 4;  // jitter and Fresnel choices only: no noise to average
+constexpr int kDefaultFirstPassSamples = FirstPassImageSettings{}.samplesPerPixel;
+// --preview-every rewrites the image while pass 1 runs: cheap, edges may alias.
+constexpr int kPreviewSamples = 4;
 constexpr int kDefaultGatherSamples = 16;
 std::filesystem::path defaultScene() {
   return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
@@ -139,11 +142,13 @@ FirstPassImageSettings firstPassSettings(const RenderJob& job, bool forGather) {
 MethodResult renderFirstPass(const RenderJob& job, const std::vector<std::filesystem::path>& outputs,
                              const DisplaySettings& display) {
   const FirstPassImageSettings imageSettings = firstPassSettings(job, false);
+  FirstPassImageSettings previewSettings = imageSettings;
+  previewSettings.samplesPerPixel = std::min(imageSettings.samplesPerPixel, kPreviewSamples);
   Pass1IterationCallback preview;
   if (job.options.previewEvery > 0 && !job.shared.solution)
     preview = [&](const Pass1Solution& current, uint32_t iteration) {
       if (iteration % uint32_t(job.options.previewEvery) != 0) return;
-      const RenderedImage image = renderFirstPassImage(job.scene, current, job.camera, imageSettings);
+      const RenderedImage image = renderFirstPassImage(job.scene, current, job.camera, previewSettings);
       for (const auto& output : outputs) writeImage(image, output, display);
     };
   const Pass1Solution& solution = obtainPass1(job, job.options.timeBudgetSeconds, preview);

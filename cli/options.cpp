@@ -276,7 +276,7 @@ render options:
                               framing the scene); repeatable, or all: every camera, rendered in one run
                               that builds the scene, pass 1 and the gather tables once; then each -o
                               path needs {camera}, which becomes the camera's name
-  --spp N                     samples per pixel (default: path 64, final/guided 16, firstpass 4;
+  --spp N                     samples per pixel (default: path 64, final/guided 16, firstpass 16;
                               unlimited under --time)
   --time SECONDS              wall-clock budget for the whole render (of each frame, with several cameras;
                               the first frame's covers pass 1, which the others reuse)

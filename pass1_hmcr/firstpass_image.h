@@ -15,7 +15,12 @@ namespace twopass {
 
 struct FirstPassImageSettings {
   int width = 640, height = 480;
-  int samplesPerPixel = 4;    // jittered; also averages the Fresnel choice at glass
+  // Jittered; also averages the Fresnel choice at glass. The image has no noise of its own but
+  // edges do: at 4 spp, pixels that mix an emitter and a wall made most of its error. Kitchen,
+  // 160 x 90, 2M-particle pass 1, relative MSE against the 16384-spp reference, seeds 1 / 3:
+  // 4 spp 0.0205 / 0.0461, 16 spp 0.0097 / 0.0119, 64 spp 0.0066 / 0.0065; at 640 x 480 on two
+  // threads 16 spp take 0.5 s more than 4.
+  int samplesPerPixel = 16;
   int maxSpecularDepth = 8;   // mirror / glass bounces per camera path
   bool smooth = true;         // corner interpolation instead of flat leaf values
   uint64_t seed = 1;
