@@ -298,14 +298,16 @@ void drawChart(const std::vector<Measurement>& results, const std::string& title
   auto py = [&](double y) { return top + int(std::lround((ly1 - std::log10(y)) / std::max(ly1 - ly0, 1.0) * plotH)); };
   const Colour grid{0.85f, 0.85f, 0.85f}, ink{0.1f, 0.1f, 0.1f};
   // Grid: 1, 2, 5 per decade on the time axis, 1..9 per decade on the error axis.
-  for (double decade = std::pow(10.0, std::floor(lx0)); decade <= std::pow(10.0, lx1); decade *= 10)
+  for (int exponent = int(std::floor(lx0)); exponent <= int(std::floor(lx1)); ++exponent)
     for (double step : {1.0, 2.0, 5.0}) {
+      const double decade = std::pow(10.0, exponent);
       const double x = decade * step;
       if (std::log10(x) < lx0 - 1e-9 || std::log10(x) > lx1 + 1e-9) continue;
       IBA::render_line(chart, px(x), top, px(x), top + plotH, grid.rgb());
       drawText(chart, px(x), top + plotH + 20, shortNumber(x), 14, ink, IBA::TextAlignX::Center);
     }
-  for (double decade = std::pow(10.0, ly0); decade <= std::pow(10.0, ly1) * 1.0001; decade *= 10) {
+  for (int exponent = int(ly0); exponent <= int(ly1); ++exponent) {
+    const double decade = std::pow(10.0, exponent);
     for (int step = 1; step <= 9; ++step) {
       const double y = decade * step;
       if (std::log10(y) > ly1 + 1e-9) break;
