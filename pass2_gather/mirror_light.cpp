@@ -15,7 +15,16 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
     : scene_(scene), lights_(lights), mixture_(mixture) {
   const std::vector<Patch>& patches = mixture_.solution().hierarchy.patches();
   planar_.assign(patches.size(), 0);
-  for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = exactlyPlanar(p) ? 1 : 0;
+  dual_.assign(patches.size(), DualBasis{});
+  for (uint32_t p = 0; p < patches.size(); ++p) {
+    planar_[p] = exactlyPlanar(p) ? 1 : 0;
+    if (!planar_[p]) continue;
+    const Vec3 e1 = patches[p].edge1, e2 = patches[p].edge2;
+    const float a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2);
+    const float det = a * c - b * b;
+    if (!(det > 0.0f)) continue;  // degenerate: zero basis, never "clearly outside"
+    dual_[p] = {(e1 * c - e2 * b) / det, (e2 * a - e1 * b) / det};
+  }
   const std::span<const GatherMixture::SpecularEntry> all = mixture_.specularEntries();
   planarBefore_.resize(all.size() + 1);
   for (size_t k = 0; k < all.size(); ++k) {
@@ -72,6 +81,17 @@ void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, Mirro
   for (int i = 0; i < out.count; ++i) out.probability[size_t(i)] *= out.total / total;
 }
 
+bool MirrorLight::clearlyOutside(uint32_t patch, Vec3 pointOnPlane) const {
+  // The margin is far above the rounding of a ray's hit point on the patch, so a point the
+  // ray test could still accept is never rejected here (images do not change).
+  constexpr float kMargin = 1e-4f;
+  const Patch& p = mixture_.solution().hierarchy.patches()[patch];
+  const Vec3 d = pointOnPlane - p.origin;
+  const float u = dot(d, dual_[patch].toU), v = dot(d, dual_[patch].toV);
+  if (u < -kMargin || v < -kMargin) return true;
+  return p.isQuad ? (u > 1.0f + kMargin || v > 1.0f + kMargin) : (u + v > 1.0f + kMargin);
+}
+
 Vec3 MirrorLight::mirrorImage(uint32_t mirrorPatch, Vec3 point) const {
   const Patch& p = mixture_.solution().hierarchy.patches()[mirrorPatch];
   return point - p.normal * (2.0f * dot(point - p.origin, p.normal));
@@ -97,6 +117,7 @@ std::optional<MirrorLightSample> MirrorLight::propose(const MirrorChoice& choice
   if (!(sideOrigin * sideLight > 0.0f)) return std::nullopt;
   const float t = std::fabs(sideOrigin) / (std::fabs(sideOrigin) + std::fabs(sideLight));
   s.mirrorPoint = image + (s.light.position - image) * t;
+  if (clearlyOutside(s.patch, s.mirrorPoint)) return std::nullopt;  // the path misses the mirror
   const Vec3 toMirror = s.mirrorPoint - origin;
   s.mirrorDistance = length(toMirror);
   if (!(s.mirrorDistance > 0.0f)) return std::nullopt;
