@@ -46,6 +46,27 @@ constexpr uint32_t dimension1(uint32_t index) {
   return result;
 }
 
+// reverseBits(dimension1(index)) from four byte tables: dimension 1 is linear over GF(2) in
+// the bits of the index, and so is the bit reversal, so each byte of the index contributes
+// the XOR of its bits' reversed direction numbers. The scramble below works on reversed
+// values, so next2D needs the reversed point, and the tables spare it the 32-step loop and
+// one reversal.
+struct ReversedDimension1Tables {
+  uint32_t byte[4][256] = {};
+  constexpr ReversedDimension1Tables() {
+    for (int b = 0; b < 4; ++b)
+      for (uint32_t value = 0; value < 256; ++value)
+        for (int bit = 0; bit < 8; ++bit)
+          if (value >> bit & 1u) byte[b][value] ^= reverseBits(kDimension1.v[8 * b + bit]);
+  }
+};
+inline constexpr ReversedDimension1Tables kReversedDimension1{};
+
+constexpr uint32_t reversedDimension1(uint32_t index) {
+  return kReversedDimension1.byte[0][index & 0xffu] ^ kReversedDimension1.byte[1][index >> 8 & 0xffu] ^
+         kReversedDimension1.byte[2][index >> 16 & 0xffu] ^ kReversedDimension1.byte[3][index >> 24];
+}
+
 // Laine-Karras style hash whose bit j depends only on bits <= j of x (constants from
 // Burley 2020). Applied to bit-reversed values it is a nested uniform (Owen) scramble.
 constexpr uint32_t laineKarrasPermutation(uint32_t x, uint32_t seed) {
@@ -68,15 +89,21 @@ class PixelSampler {
   static constexpr uint32_t kSobolSets = 16;
 
   constexpr PixelSampler(uint64_t seed, uint64_t pixel, uint32_t sample)
-      : pixelKey_(hashKeys(seed, pixel, 0x5eedb01ull)), sample_(sample), fallback_(seed, pixel, sample) {}
+      : pixelKey_(hashKeys(seed, pixel, 0x5eedb01ull)),
+        reversedSample_(sobol::reverseBits(sample)),
+        fallback_(seed, pixel, sample) {}
 
+  // The shuffled index is nestedUniformScramble(sample), the point nestedUniformScramble of
+  // (dimension0(index), dimension1(index)); written out, the reversals around the scramble
+  // cancel against dimension 0's and the reversed dimension-1 tables (3 reversals, not 7).
   Vec2 next2D() {
     if (set_ >= kSobolSets) return fallback_.next2D();
     const uint64_t h = mix64(pixelKey_ ^ (0x9e3779b97f4a7c15ull * ++set_));
-    const uint32_t index = sobol::nestedUniformScramble(sample_, uint32_t(h));
+    const uint32_t index = sobol::reverseBits(sobol::laineKarrasPermutation(reversedSample_, uint32_t(h)));
     const uint64_t scramble = mix64(h);
-    const uint32_t x = sobol::nestedUniformScramble(sobol::dimension0(index), uint32_t(scramble));
-    const uint32_t y = sobol::nestedUniformScramble(sobol::dimension1(index), uint32_t(scramble >> 32));
+    const uint32_t x = sobol::reverseBits(sobol::laineKarrasPermutation(index, uint32_t(scramble)));
+    const uint32_t y =
+        sobol::reverseBits(sobol::laineKarrasPermutation(sobol::reversedDimension1(index), uint32_t(scramble >> 32)));
     return {bitsToUnitFloat(x), bitsToUnitFloat(y)};
   }
   // A 1D value uses the first coordinate of its own set (Owen-scrambled van der Corput).
@@ -86,7 +113,7 @@ class PixelSampler {
 
  private:
   uint64_t pixelKey_;
-  uint32_t sample_;
+  uint32_t reversedSample_;
   uint32_t set_ = 0;
   RandomStream fallback_;
 };

@@ -25,6 +25,32 @@ TEST(PixelSampler, SecondSobolDimensionMatchesItsRecursiveDefinition) {
   EXPECT_EQ(sobol::dimension1(3), 0x40000000u);
 }
 
+// next2D computes the scrambled Sobol point with the reversals cancelled and dimension 1 from
+// byte tables; it must give exactly the values of the plain definition.
+TEST(PixelSampler, FastSetsEqualTheirPlainDefinition) {
+  for (uint32_t i = 0; i < 5000; ++i) {
+    const uint32_t index = i * 2654435761u;
+    ASSERT_EQ(sobol::reversedDimension1(index), sobol::reverseBits(sobol::dimension1(index)));
+  }
+  for (uint64_t seed : {1ull, 42ull})
+    for (uint64_t pixel : {0ull, 9999ull})
+      for (uint32_t sample : {0u, 1u, 77u, 4096u, 123457u}) {
+        PixelSampler sampler(seed, pixel, sample);
+        const uint64_t key = hashKeys(seed, pixel, 0x5eedb01ull);
+        for (uint64_t set = 1; set <= PixelSampler::kSobolSets; ++set) {
+          const uint64_t h = mix64(key ^ (0x9e3779b97f4a7c15ull * set));
+          const uint32_t index = sobol::nestedUniformScramble(sample, uint32_t(h));
+          const uint64_t scramble = mix64(h);
+          const float x = bitsToUnitFloat(sobol::nestedUniformScramble(sobol::dimension0(index), uint32_t(scramble)));
+          const float y =
+              bitsToUnitFloat(sobol::nestedUniformScramble(sobol::dimension1(index), uint32_t(scramble >> 32)));
+          const Vec2 v = sampler.next2D();
+          ASSERT_EQ(v.x, x) << "set " << set;
+          ASSERT_EQ(v.y, y) << "set " << set;
+        }
+      }
+}
+
 TEST(PixelSampler, ValuesArePureFunctionsOfTheKeys) {
   PixelSampler a(5, 1234, 17), b(5, 1234, 17), other(5, 1234, 18);
   for (int i = 0; i < 40; ++i) {
