@@ -407,11 +407,15 @@ int run(int argc, char** argv) {
   double sheetBudget = 0;
   std::printf("%-9s %8s %8s %8s %6s %10s %10s %10s\n", "method", "budget_s", "wall_s", "pass1_s", "spp", "rel_mse",
               "rmse", "rel_bias");
-  for (double budget : options.budgets)
-    for (const std::string& method : options.methods) {
-      RenderedImage image;  // the first seed's, for the sheet
-      std::vector<Measurement> runs;
-      for (int k = 0; k < options.seeds; ++k) {
+  // Seeds outside, methods inside: this machine's speed drifts by tens of per cent over
+  // minutes, and a slow stretch should fall on every method of a budget alike, not on one
+  // method's seeds.
+  for (double budget : options.budgets) {
+    std::vector<std::vector<Measurement>> runs(options.methods.size());
+    std::vector<RenderedImage> images(options.methods.size());  // the first seed's, for the sheet
+    for (int k = 0; k < options.seeds; ++k)
+      for (size_t i = 0; i < options.methods.size(); ++i) {
+        const std::string& method = options.methods[i];
         Options seeded = options;
         seeded.seed = options.seed + uint64_t(k);
         RenderedImage render;
@@ -421,18 +425,20 @@ int run(int argc, char** argv) {
                     run.spp, run.error.relativeMse, run.error.rmse, run.error.meanRelativeBias);
         std::printf(options.seeds > 1 ? "  (seed %llu)\n" : "\n", static_cast<unsigned long long>(seeded.seed));
         std::fflush(stdout);
-        runs.push_back(run);
-        if (k == 0) image = std::move(render);
+        runs[i].push_back(run);
+        if (k == 0) images[i] = std::move(render);
       }
-      const Measurement m = averaged(runs);
+    for (size_t i = 0; i < options.methods.size(); ++i) {
+      const Measurement m = averaged(runs[i]);
       if (options.seeds > 1)
-        std::printf("%-9s %8.2f mean of %d: relative MSE %.3e +- %.1e\n", method.c_str(), budget, m.seeds,
+        std::printf("%-9s %8.2f mean of %d: relative MSE %.3e +- %.1e\n", m.method.c_str(), budget, m.seeds,
                     m.error.relativeMse, m.relativeMseStdErr);
       results.push_back(m);
       // The sheet shows the largest budget's images.
-      if (budget >= sheetBudget && m.method == "firstpass") sheetFirstPass = image, sheetBudget = budget;
-      if (budget >= sheetBudget && m.method == "final") sheetFinal = image, sheetBudget = budget;
+      if (budget >= sheetBudget && m.method == "firstpass") sheetFirstPass = std::move(images[i]), sheetBudget = budget;
+      if (budget >= sheetBudget && m.method == "final") sheetFinal = std::move(images[i]), sheetBudget = budget;
     }
+  }
 
   const fs::path csv = options.outDir / (options.name + ".csv");
   std::ofstream out(csv);
