@@ -15,16 +15,7 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
     : scene_(scene), lights_(lights), mixture_(mixture) {
   const std::vector<Patch>& patches = mixture_.solution().hierarchy.patches();
   planar_.assign(patches.size(), 0);
-  dual_.assign(patches.size(), DualBasis{});
-  for (uint32_t p = 0; p < patches.size(); ++p) {
-    planar_[p] = exactlyPlanar(p) ? 1 : 0;
-    if (!planar_[p]) continue;
-    const Vec3 e1 = patches[p].edge1, e2 = patches[p].edge2;
-    const float a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2);
-    const float det = a * c - b * b;
-    if (!(det > 0.0f)) continue;  // degenerate: zero basis, never "clearly outside"
-    dual_[p] = {(e1 * c - e2 * b) / det, (e2 * a - e1 * b) / det};
-  }
+  for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = exactlyPlanar(p) ? 1 : 0;
   const std::span<const GatherMixture::SpecularEntry> all = mixture_.specularEntries();
   planarBefore_.resize(all.size() + 1);
   for (size_t k = 0; k < all.size(); ++k) {
@@ -84,10 +75,15 @@ void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, Mirro
 bool MirrorLight::clearlyOutside(uint32_t patch, Vec3 pointOnPlane) const {
   // The margin is far above the rounding of a ray's hit point on the patch, so a point the
   // ray test could still accept is never rejected here (images do not change).
+  // (u, v) from the edges' Gram matrix: a few flops per proposal, no table per patch.
   constexpr float kMargin = 1e-4f;
   const Patch& p = mixture_.solution().hierarchy.patches()[patch];
+  const float a = dot(p.edge1, p.edge1), b = dot(p.edge1, p.edge2), c = dot(p.edge2, p.edge2);
+  const float det = a * c - b * b;
+  if (!(det > 0.0f)) return false;  // degenerate patch: leave it to the ray test
   const Vec3 d = pointOnPlane - p.origin;
-  const float u = dot(d, dual_[patch].toU), v = dot(d, dual_[patch].toV);
+  const float du = dot(d, p.edge1), dv = dot(d, p.edge2);
+  const float u = (c * du - b * dv) / det, v = (a * dv - b * du) / det;
   if (u < -kMargin || v < -kMargin) return true;
   return p.isQuad ? (u > 1.0f + kMargin || v > 1.0f + kMargin) : (u + v > 1.0f + kMargin);
 }

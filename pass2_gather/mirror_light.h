@@ -99,12 +99,6 @@ class MirrorLight {
   const LightSampler& lights_;
   const GatherMixture& mixture_;
   std::vector<uint8_t> planar_;  // per patch: a mirror patch that qualifies
-  // Per planar patch: (u, v) of a point p of its plane are dot(p - origin, toU / toV), the
-  // dual basis of its edges.
-  struct DualBasis {
-    Vec3 toU, toV;
-  };
-  std::vector<DualBasis> dual_;
   // The mixture's specular entries whose patch is a planar mirror, in their order, and per
   // entry how many of those come before it: choicesAt reads only these (most specular
   // sources are glass, or curved steel, which it would otherwise skip one by one).
