@@ -8,7 +8,8 @@
 //       [--methods firstpass,final,guided,path] [--seed N] [--seeds K]
 //
 // With --seeds K every point is rendered K times, with seeds N .. N + K - 1; the CSV and the
-// chart give the means and the standard error of the mean relative MSE (error bars).
+// chart give the means and the standard error of the mean relative MSE (error bars). Each
+// seed renders every method of a budget before the next seed (the machine's speed drifts).
 //
 // Two-pass budgets cover pass 1 and pass 2 as `twopass render --time` splits them: pass 1
 // gets --pass1-share of the budget (default final 0.25, guided 0.1) and may run on to 0.75 of

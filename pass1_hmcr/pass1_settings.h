@@ -38,8 +38,8 @@ struct Pass1Settings {
 
   // Particles per regular iteration (incremental steps take a share proportional to
   // their unshot power, at least a fiftieth of this). 0: particles / 8, at least 10,000;
-  // without a particle budget, timedParticlesPerIteration, and at least the patch count
-  // where timedIterationsCoverPatches (one particle per patch and iteration).
+  // without a particle budget, timedParticlesPerIteration (at least 1,000), and at least the
+  // patch count where timedIterationsCoverPatches (one particle per patch and iteration).
   uint64_t particlesPerIteration = 0;
   uint64_t timedParticlesPerIteration = 200'000;
   bool timedIterationsCoverPatches = true;
