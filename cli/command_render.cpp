@@ -182,6 +182,7 @@ MethodResult renderGather(const RenderJob& job, GatherMode mode) {
   if (job.options.rouletteControl) settings.rouletteControlVariate = *job.options.rouletteControl;
   if (job.options.shortRayFactor) settings.shortRayFactor = *job.options.shortRayFactor;
   if (job.options.linkStandIn) settings.linkStandInSolidAngle = *job.options.linkStandIn;
+  if (job.options.causticStandIn) settings.causticStandIn = *job.options.causticStandIn;
   settings.smoothGather = job.options.smoothShading;
   // The tables count in the budget of the frame that builds them, as in renderFinalGather.
   const auto pass2Start = std::chrono::steady_clock::now();

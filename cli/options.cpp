@@ -152,6 +152,8 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
       options.alpha = float(parseReal(arg, cursor.value(arg), 1e-3, 1.0));
     } else if (arg == "--link-standin") {
       options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
+    } else if (arg == "--caustic-standin") {
+      options.causticStandIn = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--mirror-light") {
       options.mirrorLight = parseChoice(arg, cursor.value(arg), "on", "off");
     } else if (arg == "--glass-light") {
@@ -184,6 +186,8 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
     throw InputError(
         "options --alpha, --short-ray, --mirror-light, --glass-light and --roulette-cv need --method final or guided");
   if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
+  if (options.causticStandIn && options.method != "final")
+    throw InputError("option --caustic-standin needs --method final");
   if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
                                      options.pass1.minAreaFraction))
     throw InputError("option --pass1 loads a saved solution: --preview-every, --particles, --eps and --min-area "
@@ -309,6 +313,9 @@ two-pass options (render --method final|guided|firstpass, and pass1):
                               see pass2_gather/pass2_settings.h)
   --link-standin SR           final: link sources smaller than SR steradians stand in for their light
                               without gather rays (default 0: off, see pass2_settings.h)
+  --caustic-standin on|off    final: at the first gathering point, light through curved glass and steel
+                              or several mirrors comes from pass 1's caustic links instead of rare gather
+                              rays (default on, see pass1_hmcr/specular_chain.h)
   --pass1-share S             final/guided under --time: pass 1's share of the budget (default final 0.25,
                               guided 0.1)
 

@@ -17,6 +17,10 @@ enum LinkFlags : uint8_t {
   // root element of the last mirror / glass patch it left (the apparent source).
   kLinkSpecular = 1,
   kLinkMedium = 2,    // reserved: the particle crossed a participating medium
+  // With kLinkSpecular: the emitted share of the light, along a chain of mirror and glass
+  // vertices that only gather rays can find (SpecularChain::gatherOnly). Pass 2's final
+  // gather may take this light from the link instead of from its rays.
+  kLinkCaustic = 4,
 };
 
 struct Link {

@@ -7,6 +7,7 @@
 #include "materials/bsdf.h"
 #include "materials/sampling.h"
 #include "pass1_hmcr/occluder_split.h"
+#include "pass1_hmcr/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -150,6 +151,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   float pathLength = 0;
   // The mirror or glass patch the particle left last: what the receiver sees the light come from.
   uint32_t lastSpecularPatch = kNoIndex;
+  SpecularChain chain;
   for (int depth = 0;; ++depth) {
     const std::optional<Hit> hit = scene.intersect(ray);
     ++record.rays;
@@ -181,6 +183,9 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
       power = next;
       record.flags |= 1;  // kLinkSpecular
       lastSpecularPatch = h.patchOfTriangle(point.triangle);
+      const bool refraction = material.kind == MaterialKind::Dielectric && sample->transmitted;
+      chain.add(refraction, !refraction && lastSpecularPatch != kNoIndex && ctx.planarMirrors &&
+                                (*ctx.planarMirrors)[lastSpecularPatch] != 0);
       ray.origin = offsetRayOrigin(point.position, n, newDirection);
       ray.direction = newDirection;
       ray.tMax = kInfinity;
@@ -190,6 +195,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
 
     // Diffuse surface: deposit here.
     record.power = power;
+    if (chain.gatherOnly()) record.causticPower = power * source.emittedShare;
     record.patch = h.patchOfTriangle(point.triangle);
     record.uv = h.patchParameters(point.triangle, hit->b1, hit->b2);
     record.backSide = point.frontFace ? 0 : 1;

@@ -20,6 +20,7 @@ class LightSampler;
 struct ShootingSource {
   ElementId id;          // a leaf surface element or a punctual light
   Rgb radiosity{0.0f};   // shot radiosity (surface) or the light's power (light)
+  Rgb emittedShare{0.0f};  // per channel, the share of `radiosity` that is emission (surface)
   double cumulativeWeight = 0;  // sum of weights up to and including this source
 };
 
@@ -32,6 +33,7 @@ struct ParticleRecord {
   ElementId source;
   uint8_t backSide = 0;
   uint8_t flags = 0;
+  Rgb causticPower{0.0f};   // the part of `power` that kLinkCaustic links carry
   float escapedPower = 0;   // sum of RGB that left the scene
   float absorbedPower = 0;  // sum of RGB absorbed by mirrors and glass
   uint32_t rays = 0;        // rays traced: path segments plus penumbra shadow rays
@@ -56,6 +58,8 @@ struct IterationContext {
   // Per element, patch parameters of the first deposit on an element crossed by geometry
   // (occluder_split.h), NaN elsewhere: such a leaf shoots only from points that see it.
   const std::vector<Vec2>* occluderAnchors = nullptr;
+  // Per patch: isExactlyPlanarMirror (how SpecularChain classifies reflections).
+  const std::vector<uint8_t>* planarMirrors = nullptr;
 };
 
 ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);

@@ -12,6 +12,7 @@
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
+#include "pass1_hmcr/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -37,7 +38,9 @@ class Solver {
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
-  std::vector<ShootingSource> collectSources(bool includeLights, double* totalWeight) const;
+  // emissionShot: the unshot radiosity holds emission (the first incremental iteration and
+  // every regular one); later incremental iterations shoot reflected light only.
+  std::vector<ShootingSource> collectSources(bool includeLights, bool emissionShot, double* totalWeight) const;
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
   uint64_t pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4],
@@ -60,6 +63,7 @@ class Solver {
   std::vector<uint32_t> visited_;     // patches the last push-pull visited, ascending
   bool clustersStale_ = true;         // cluster radiosity to recompute over all clusters
   std::vector<uint8_t> sourceMarks_;  // per element: may hold unshot radiosity
+  std::vector<uint8_t> planarMirrors_;  // per patch: isExactlyPlanarMirror
   std::vector<Rgb> fromCluster_;      // per visited patch
   std::vector<double> totals_;        // per visited patch
   ClusterTables clusters_;
@@ -130,7 +134,7 @@ uint32_t Solver::subdivide(uint32_t element) {
   return first;
 }
 
-std::vector<ShootingSource> Solver::collectSources(bool includeLights, double* totalWeight) const {
+std::vector<ShootingSource> Solver::collectSources(bool includeLights, bool emissionShot, double* totalWeight) const {
   std::vector<ShootingSource> sources;
   double cumulative = 0;
   if (includeLights)
@@ -138,7 +142,7 @@ std::vector<ShootingSource> Solver::collectSources(bool includeLights, double* t
       const LightInfo& light = lights_.lights()[i];
       if (light.kind == LightKind::Triangle || isBlack(light.power)) continue;  // surfaces shoot as elements
       cumulative += sumComponents(light.power);
-      sources.push_back({ElementId::make(ElementKind::Light, i), light.power, cumulative});
+      sources.push_back({ElementId::make(ElementKind::Light, i), light.power, Rgb(0.0f), cumulative});
     }
   // In element order; only marked elements can hold unshot radiosity.
   const auto& elements = sol_.hierarchy.elements();
@@ -147,7 +151,13 @@ std::vector<ShootingSource> Solver::collectSources(bool includeLights, double* t
     const float weight = elements[e].area * sumComponents(unshot_[e]);
     if (!(weight > 0)) return;
     cumulative += weight;
-    sources.push_back({ElementId::make(ElementKind::Surface, e), unshot_[e], cumulative});
+    Rgb emittedShare(0.0f);
+    if (emissionShot) {
+      const Rgb emission = emissionOf(e);
+      for (int c = 0; c < 3; ++c)
+        emittedShare[c] = unshot_[e][c] > 0 ? std::clamp(emission[c] / unshot_[e][c], 0.0f, 1.0f) : 0.0f;
+    }
+    sources.push_back({ElementId::make(ElementKind::Surface, e), unshot_[e], emittedShare, cumulative});
   });
   *totalWeight = cumulative;
   return sources;
@@ -190,7 +200,10 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
       activity_.touch(r.patch);
       receiver = ElementId::make(ElementKind::Surface, e);
     }
-    deposits.push_back({receiver, r.source, r.power, r.flags});
+    // The emitted light of a chain only gather rays find goes into a link of its own.
+    const Rgb caustic = r.causticPower;
+    if (!isBlack(caustic)) deposits.push_back({receiver, r.source, caustic, uint8_t(r.flags | kLinkCaustic)});
+    if (!isBlack(r.power - caustic) || isBlack(caustic)) deposits.push_back({receiver, r.source, r.power - caustic, r.flags});
   }
 }
 
@@ -328,6 +341,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
   sol_.statistics.rays += h.leakGuardRays();
+  planarMirrors_.resize(h.patches().size());
+  for (size_t p = 0; p < h.patches().size(); ++p) planarMirrors_[p] = isExactlyPlanarMirror(scene_, h.patches()[p]) ? 1 : 0;
   // A time-bounded run shoots at least one particle per patch per iteration unless told not to
   // (timedIterationsCoverPatches: guided's pass 1, a sampling guide only, where on the
   // 1M-triangle country kitchen the rule made the incremental phase alone 2.36M particles).
@@ -397,7 +412,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.hierarchy = &h;
     ctx.settings = &used;
     const std::vector<ShootingSource> sources =
-        collectSources(iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
+        collectSources(iteration == 0 || phase == Phase::Regular, iteration == 0 || phase == Phase::Regular,
+                       &ctx.totalWeight);
     if (sources.empty() || !(ctx.totalWeight > 0)) break;
     ctx.sources = &sources;
     ctx.iteration = iteration;
@@ -412,6 +428,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.elementRadiosity = &unshot_;
     ctx.clusterRadiosity = &clusters_.radiosity();
     ctx.occluderAnchors = &occluderAnchors_;
+    ctx.planarMirrors = &planarMirrors_;
 
     records.assign(count, ParticleRecord{});
     constexpr uint64_t kChunk = 1024;

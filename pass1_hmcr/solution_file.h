@@ -16,7 +16,8 @@ namespace twopass {
 
 class RenderScene;
 
-inline constexpr uint32_t kSolutionFileVersion = 1;
+// 2: links may carry kLinkCaustic (a version-1 file has no links for that light).
+inline constexpr uint32_t kSolutionFileVersion = 2;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);

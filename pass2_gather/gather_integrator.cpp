@@ -128,6 +128,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
                            {"rays", std::to_string(result.raysTraced)},
                            {"alpha", std::to_string(settings.alpha)},
                            {"mirrorLight", settings.mirrorLight ? "1" : "0"},
+                           {"causticStandIn", settings.causticStandIn ? "1" : "0"},
                            {"rouletteControlVariate", settings.rouletteControlVariate ? "1" : "0"},
                            {"shortRayFactor", std::to_string(settings.shortRayFactor)},
                            {"linkStandInSolidAngle", std::to_string(settings.linkStandInSolidAngle)},

@@ -269,6 +269,16 @@ bool GatherMixture::inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) c
   return false;
 }
 
+Rgb GatherMixture::causticIrradianceAt(const GatherSources& sources) const {
+  Rgb sum(0.0f);
+  if (entryCaustic_.empty()) return sum;
+  for (int r = 0; r < sources.count; ++r) {
+    const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
+    for (uint32_t k = receiver.first; k < receiver.first + receiver.count; ++k) sum += entryCaustic_[k];
+  }
+  return sum;
+}
+
 bool GatherMixture::reflectsLight(uint32_t triangle) const {
   const ElementHierarchy& h = solution_->hierarchy;
   const uint32_t patch = h.patchOfTriangle(triangle);

@@ -184,6 +184,12 @@ class GatherMixture {
                   LinkStandIns& out) const;
   bool inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) const;
 
+  // Irradiance (W/m^2, RGB) at a gathering point from its kLinkCaustic links: emitted light
+  // along mirror and glass chains that only gather rays find (pass1_hmcr/specular_chain.h).
+  // Pass2Settings::causticStandIn adds it at the first gathering point instead of that light.
+  Rgb causticIrradianceAt(const GatherSources& sources) const;
+  bool hasCausticLinks() const { return !entryCaustic_.empty(); }
+
   // Whether `hitLeaf` lies in the region of `source` (its subtree, side included).
   bool contains(ElementId source, ElementId hitLeaf) const;
 
@@ -287,6 +293,8 @@ class GatherMixture {
   std::vector<EntryChoice> choices_;
   uint32_t pickIndex(const GatherSources& sources, float u) const;
   std::vector<SpecularEntry> specular_;
+  // Per entry, the irradiance of its kLinkCaustic links; empty when there are none.
+  std::vector<Rgb> entryCaustic_;
   CornerValues corners_;
 };
 

@@ -161,6 +161,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   MirrorChoice mirrors;               // the mirrors of the last gathering point's links
   int specularSinceDiffuse = 0;       // specular vertices since the last gathering point
   uint32_t mirrorOnPath = kNoIndex;   // its planar mirror patch, if there was exactly one
+  SpecularChain chain;                // those vertices, classified as pass 1 does
+  bool causticsStoodIn = false;       // final: the first gathering point's caustic links stand in
   // For the glass light's MIS: the last gathering point's light-sampling origin and gather
   // direction, and the product of the refraction choices since (0 once anything else happened).
   Vec3 lightOrigin, gatherDirection;
@@ -194,7 +196,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
           // Only refractions since the gathering point: the glass light could have found it.
           weight = powerHeuristic(previousPdf * glassChoice, glassLight_.directionPdf(lightOrigin, gatherDirection));
         }
-        addLight(throughput * emitted * weight, diffuseVertices <= 1);
+        // Light that the first gathering point's caustic links stand in for counts there only.
+        if (causticsStoodIn && afterSpecular && diffuseVertices == 1 && chain.gatherOnly()) weight = 0.0f;
+        if (weight > 0.0f) addLight(throughput * emitted * weight, diffuseVertices <= 1);
       }
     }
     // The gather ray hit a source whose light stands in by its links: only its emission counts.
@@ -239,6 +243,11 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         const Vec3 facing = dot(point.geometricNormal, wo) >= 0 ? point.geometricNormal : -point.geometricNormal;
         mixture_.standInsAt(sources, point.position, facing, settings_.linkStandInSolidAngle, standIns);
         addLight(throughput * baseColor * kInvPi * standIns.irradiance, false);
+      }
+      if (settings_.mode == GatherMode::Final && diffuseVertices == 0 && settings_.causticStandIn &&
+          mixture_.hasCausticLinks()) {
+        causticsStoodIn = true;
+        addLight(throughput * baseColor * kInvPi * mixture_.causticIrradianceAt(sources), true);
       }
       const Vec3 origin = scene_.spawnRayOrigin(point, wo);
       if (lights_.lightCount() > 0) {
@@ -321,6 +330,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       distanceSinceDiffuse = 0;
       specularSinceDiffuse = 0;
       mirrorOnPath = kNoIndex;
+      chain = {};
       ++diffuseVertices;
       ray = next;
       hit = nextHit;
@@ -331,6 +341,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       if (!s) break;
       if (diffuseVertices > 0 && ++specularSinceDiffuse == 1) mirrorOnPath = mirrorLight_.planarMirrorPatch(point);
       else mirrorOnPath = kNoIndex;
+      if (diffuseVertices > 0)
+        chain.add(material.kind == MaterialKind::Dielectric && s->transmitted,
+                  specularSinceDiffuse == 1 && mirrorOnPath != kNoIndex);
       glassChoice = material.kind == MaterialKind::Dielectric && s->transmitted ? glassChoice * s->pdf : 0.0f;
       throughput *= s->weight;
       radianceScale *= s->radianceScale;

@@ -29,6 +29,7 @@
 #include <cstdint>
 
 #include "core/math.h"
+#include "pass1_hmcr/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -43,7 +44,7 @@ struct LightThroughGlass {
 class GlassLight {
  public:
   // Refractions followed at most (a pane has two; a glass on a glass shelf, four).
-  static constexpr int kMaxInterfaces = 8;
+  static constexpr int kMaxInterfaces = SpecularChain::kMaxRefractions;
 
   // Both references must outlive this object.
   GlassLight(const RenderScene& scene, const LightSampler& lights);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pass1_hmcr/specular_chain.h"
+
 namespace twopass {
 
 float MirrorChoice::probabilityOf(uint32_t mirrorPatch) const {
@@ -15,7 +17,7 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
     : scene_(scene), lights_(lights), mixture_(mixture) {
   const std::vector<Patch>& patches = mixture_.solution().hierarchy.patches();
   planar_.assign(patches.size(), 0);
-  for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = exactlyPlanar(p) ? 1 : 0;
+  for (uint32_t p = 0; p < patches.size(); ++p) planar_[p] = isExactlyPlanarMirror(scene_, patches[p]) ? 1 : 0;
   const std::span<const GatherMixture::SpecularEntry> all = mixture_.specularEntries();
   planarBefore_.resize(all.size() + 1);
   for (size_t k = 0; k < all.size(); ++k) {
@@ -23,23 +25,6 @@ MirrorLight::MirrorLight(const RenderScene& scene, const LightSampler& lights, c
     if (planar_[all[k].patch]) planarEntries_.push_back(all[k]);
   }
   planarBefore_[all.size()] = uint32_t(planarEntries_.size());
-}
-
-bool MirrorLight::exactlyPlanar(uint32_t patch) const {
-  const Patch& p = mixture_.solution().hierarchy.patches()[patch];
-  if (scene_.description().materials[p.material].kind != MaterialKind::Mirror) return false;
-  const TriangleGeometry& g = scene_.description().geometry;
-  const float tolerance = 1e-6f * std::sqrt(p.area) + 1e-7f;
-  for (const uint32_t t : p.triangles) {
-    if (t == kNoIndex) continue;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = g.indices[3 * t + uint32_t(k)];
-      if (!(std::fabs(dot(g.positions[v] - p.origin, p.normal)) <= tolerance)) return false;
-      // A shading normal off the plane's would reflect elsewhere than the mirror image says.
-      if (!g.normals.empty() && !(std::fabs(dot(g.normals[v], p.normal)) > 1.0f - 1e-6f)) return false;
-    }
-  }
-  return true;
 }
 
 void MirrorLight::choicesAt(const GatherSources& sources, float fullShare, MirrorChoice& out) const {

@@ -89,7 +89,6 @@ class MirrorLight {
 
  private:
   Vec3 mirrorImage(uint32_t mirrorPatch, Vec3 point) const;
-  bool exactlyPlanar(uint32_t patch) const;
   // Whether a point of the patch's plane lies outside the patch by more than float rounding:
   // then no ray can meet the patch there. Most proposals on small mirrors (handles, the hood's
   // rim) are such, and this test saves their ray.
@@ -98,7 +97,7 @@ class MirrorLight {
   const RenderScene& scene_;
   const LightSampler& lights_;
   const GatherMixture& mixture_;
-  std::vector<uint8_t> planar_;  // per patch: a mirror patch that qualifies
+  std::vector<uint8_t> planar_;  // per patch: isExactlyPlanarMirror
   // The mixture's specular entries whose patch is a planar mirror, in their order, and per
   // entry how many of those come before it: choicesAt reads only these (most specular
   // sources are glass, or curved steel, which it would otherwise skip one by one).

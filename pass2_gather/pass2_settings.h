@@ -164,6 +164,14 @@ struct Pass2Settings {
   // far more than pass 1's error, and C takes away only the latter. `final` (roulette only
   // after short gather rays): 0.005117 -> 0.005113, no change.
   bool rouletteControlVariate = true;
+  // Final mode: at the first gathering point, emitted light along mirror and glass chains
+  // that next-event estimation cannot sample (pass1_hmcr/specular_chain.h: reflections in
+  // curved glass and steel, several mirrors, more than SpecularChain::kMaxRefractions
+  // refractions) comes from pass 1's kLinkCaustic links, and gather rays that find it give
+  // it weight 0, so it is counted once. Such light is what the rare gather rays that reach a
+  // lamp through a tumbler make into sparkles; the links spread it over pass 1's elements.
+  // Measured in bench/SPEED_ACCURACY.md ("Caustic stand-ins").
+  bool causticStandIn = true;
   GatherMode mode = GatherMode::Final;
 };
 

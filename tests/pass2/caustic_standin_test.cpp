@@ -1,0 +1,100 @@
+// Caustic stand-ins (Pass2Settings::causticStandIn, pass1_hmcr/specular_chain.h): emitted light
+// along mirror and glass chains that next-event estimation cannot sample comes, at final's
+// first gathering point, from pass 1's kLinkCaustic links instead of from gather rays.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "pass1_hmcr/link_store.h"
+#include "pass2_test_util.h"
+#include "scene/gltf/gltf_loader.h"
+
+namespace twopass {
+namespace {
+
+// The Cornell box (with its blocks) whose floor, ceiling and back wall are mirrors
+// (reflectance 0.9): light that reflects in two of them on its way to the side walls and the
+// blocks is a chain of planar mirrors that the mirror light cannot sample (one mirror it can).
+SceneDescription cornellBoxWithThreeMirrors() {
+  SceneDescription d = pass1test::cornellBox(true);
+  const uint32_t id = addMaterial(d, pass2test::specularMaterial("mirror", MaterialKind::Mirror, Rgb(0.9f)));
+  for (const SceneObject& o : d.objects)
+    if (o.name == "floor" || o.name == "back" || o.name.rfind("ceiling", 0) == 0)
+      for (uint32_t t = o.firstTriangle; t < o.firstTriangle + o.triangleCount; ++t) d.geometry.materialIds[t] = id;
+  return d;
+}
+
+double causticLinkPower(const Pass1Solution& solution) {
+  double sum = 0;
+  for (const Link& l : solution.links.all())
+    if (l.flags & kLinkCaustic) sum += sumComponents(l.power);
+  return sum;
+}
+
+TEST(Pass1CausticLinks, OnlyChainsThatLightSamplingCannotReachAreFlagged) {
+  // The mirror room: all light comes through one planar mirror, which the mirror light samples.
+  const RenderScene room(
+      loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "stress" / "mirror-room" / "mirror-room.gltf"));
+  const Pass1Solution roomSolution = pass2test::solve(room, 100'000);
+  double specular = 0;
+  for (const Link& l : roomSolution.links.all())
+    if (l.flags & kLinkSpecular) specular += sumComponents(l.power);
+  EXPECT_GT(specular, 0.0);
+  EXPECT_EQ(causticLinkPower(roomSolution), 0.0);
+
+  const RenderScene box(cornellBoxWithThreeMirrors());
+  const Pass1Solution boxSolution = pass2test::solve(box, 100'000);
+  double total = 0;
+  for (const Link& l : boxSolution.links.all()) {
+    total += sumComponents(l.power);
+    if (l.flags & kLinkCaustic) {
+      EXPECT_TRUE(l.flags & kLinkSpecular);
+    }
+  }
+  const double caustic = causticLinkPower(boxSolution);
+  std::printf("three mirrors: caustic links carry %.2f%% of the links' power\n", 100.0 * caustic / total);
+  EXPECT_GT(caustic, 0.02 * total);  // measured 5.8%
+}
+
+// Counted once: with the stand-in on, final's image mean is that of final without it and of
+// the path tracer, while the noise of its direct layer (where that light lands) goes down.
+// Measured (6 seeds of 24 x 24 at 64 spp, 400,000 particles; the path tracer 4 seeds at 1024
+// spp): means off / on / path 0.10313 / 0.10338 (z 0.79) / 0.10350; direct-layer variance
+// on / off 0.70.
+TEST(Pass2CausticStandIn, CountsTheLightOnceAndWithLessNoise) {
+  const RenderScene scene(cornellBoxWithThreeMirrors());
+  const Pass1Solution solution = pass2test::solve(scene, 400'000);
+  constexpr int kSeeds = 6;
+  std::vector<double> means[2];
+  double variance[2] = {0, 0};
+  for (int on = 0; on < 2; ++on) {
+    std::vector<std::vector<float>> direct;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      Pass2Settings s = pass2test::pass2Settings(GatherMode::Final, 24, 24, 64, uint64_t(seed));
+      s.causticStandIn = on != 0;
+      const RenderedImage image = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image;
+      means[on].push_back(pass2test::layerMean(image));
+      direct.push_back(image.findLayer("direct")->pixels);
+    }
+    // Sum over pixel channels of the variance across seeds.
+    for (size_t i = 0; i < direct[0].size(); ++i) {
+      double m = 0, m2 = 0;
+      for (const auto& d : direct) m += d[i] / kSeeds, m2 += double(d[i]) * d[i] / kSeeds;
+      variance[on] += (m2 - m * m) * kSeeds / (kSeeds - 1);
+    }
+  }
+  double path = 0;
+  for (int seed = 1; seed <= 4; ++seed)
+    path += pass2test::layerMean(pass2test::renderPath(scene, pass2test::kCornellCamera, 24, 24, 1024, uint64_t(seed)).image) / 4;
+  const pass2test::MeanComparison c = pass2test::compareImageMeans(means[0], means[1]);
+  std::printf("means: off %.5f, on %.5f (z %.2f), path %.5f; direct-layer variance on / off %.3f\n", c.a, c.b, c.z, path,
+              variance[1] / variance[0]);
+  EXPECT_LT(std::fabs(c.z), 4.0);
+  EXPECT_NEAR(c.b, path, 0.015 * path);
+  EXPECT_LT(variance[1], 0.85 * variance[0]);
+}
+
+}  // namespace
+}  // namespace twopass
