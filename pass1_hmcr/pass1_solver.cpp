@@ -200,10 +200,12 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
       activity_.touch(r.patch);
       receiver = ElementId::make(ElementKind::Surface, e);
     }
-    // The emitted light of a chain only gather rays find goes into a link of its own.
-    const Rgb caustic = r.causticPower;
+    // The emitted light of a chain only gather rays find goes into a link of its own; what is
+    // left of a pure emitter's particle is rounding (its share E / B is 1 up to a float's ulp).
+    const Rgb caustic = r.causticPower, rest = r.power - caustic;
     if (!isBlack(caustic)) deposits.push_back({receiver, r.source, caustic, uint8_t(r.flags | kLinkCaustic)});
-    if (!isBlack(r.power - caustic) || isBlack(caustic)) deposits.push_back({receiver, r.source, r.power - caustic, r.flags});
+    if (isBlack(caustic) || sumComponents(rest) > 1e-6f * sumComponents(r.power))
+      deposits.push_back({receiver, r.source, rest, r.flags});
   }
 }
 
