@@ -159,9 +159,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
   ElementId knownTarget;              // and its targetAt (the leaf, on a diffuse surface)
   MirrorChoice mirrors;               // the mirrors of the last gathering point's links
-  int specularSinceDiffuse = 0;       // specular vertices since the last gathering point
-  uint32_t mirrorOnPath = kNoIndex;   // its planar mirror patch, if there was exactly one
-  SpecularChain chain;                // those vertices, classified as pass 1 does
+  SpecularChain chain;                // specular vertices since the last gathering point
+  uint32_t mirrorOnPath = kNoIndex;   // their planar mirror patch, if there was exactly one
   bool causticsStoodIn = false;       // final: the first gathering point's caustic links stand in
   // For the glass light's MIS: the last gathering point's light-sampling origin and gather
   // direction, and the product of the refraction choices since (0 once anything else happened).
@@ -187,12 +186,12 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
         float weight = 1.0f;
         if (!afterSpecular) {
           weight = powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
-        } else if (diffuseVertices > 0 && specularSinceDiffuse == 1 && mirrorOnPath != kNoIndex) {
+        } else if (diffuseVertices > 0 && chain.vertices() == 1 && mirrorOnPath != kNoIndex) {
           // One planar mirror since the gathering point: the mirror light could have found it.
           weight = powerHeuristic(previousPdf, mirrorLight_.pdf(mirrors, mirrorOnPath, previousPosition,
                                                                 point.triangle, point.position));
         } else if (glassLightOn_ && diffuseVertices > 0 && glassChoice > 0.0f &&
-                   specularSinceDiffuse <= GlassLight::kMaxInterfaces) {
+                   chain.vertices() <= GlassLight::kMaxInterfaces) {
           // Only refractions since the gathering point: the glass light could have found it.
           weight = powerHeuristic(previousPdf * glassChoice, glassLight_.directionPdf(lightOrigin, gatherDirection));
         }
@@ -328,9 +327,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       previousPdf = pdf;
       previousPosition = next.origin;
       distanceSinceDiffuse = 0;
-      specularSinceDiffuse = 0;
-      mirrorOnPath = kNoIndex;
       chain = {};
+      mirrorOnPath = kNoIndex;
       ++diffuseVertices;
       ray = next;
       hit = nextHit;
@@ -339,11 +337,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     } else {
       const std::optional<BsdfSample> s = bsdf.sample(wo, uChoices.y, uDirection, TransportMode::Radiance);
       if (!s) break;
-      if (diffuseVertices > 0 && ++specularSinceDiffuse == 1) mirrorOnPath = mirrorLight_.planarMirrorPatch(point);
-      else mirrorOnPath = kNoIndex;
+      mirrorOnPath = diffuseVertices > 0 && chain.vertices() == 0 ? mirrorLight_.planarMirrorPatch(point) : kNoIndex;
       if (diffuseVertices > 0)
-        chain.add(material.kind == MaterialKind::Dielectric && s->transmitted,
-                  specularSinceDiffuse == 1 && mirrorOnPath != kNoIndex);
+        chain.add(material.kind == MaterialKind::Dielectric && s->transmitted, mirrorOnPath != kNoIndex);
       glassChoice = material.kind == MaterialKind::Dielectric && s->transmitted ? glassChoice * s->pdf : 0.0f;
       throughput *= s->weight;
       radianceScale *= s->radianceScale;
