@@ -129,10 +129,7 @@ void GatherMixture::buildEntries() {
   entries_.clear();
   specular_.clear();
   entryCaustic_.clear();
-  std::vector<Rgb> caustic;  // per entry, as entries_ (sorted with them below)
-  std::vector<uint32_t> order;  // scratch of the per-receiver sort
-  std::vector<MixtureEntry> sortedEntries;
-  std::vector<Rgb> sortedCaustic;
+  std::vector<Rgb> caustic;  // per entry, as entries_; filled once a receiver has caustic links
   const std::vector<Link>& links = solution_->links.all();
   // Links are sorted by (receiver, source, flags): a receiver's links are one run, and its
   // links from one source (several flags) are adjacent.
@@ -145,11 +142,9 @@ void GatherMixture::buildEntries() {
     for (size_t i = first; i < last; ++i) {
       const float w = linkWeight(links[i], receiver);
       if (!(w > 0)) continue;
-      const Rgb causticPart = (links[i].flags & kLinkCaustic) ? linkIrradiance(links[i], receiver) : Rgb(0.0f);
       if (entries_.size() > start && entries_.back().source == links[i].source) {
         entries_.back().probability += w;
         entries_.back().irradiance += linkIrradiance(links[i], receiver);
-        caustic.back() += causticPart;
       } else {
         const Region region = regionOf(links[i].source);
         MixtureEntry m{links[i].source, region.begin, region.end, w, 0, 0, 0, Rgb(0.0f)};
@@ -157,7 +152,6 @@ void GatherMixture::buildEntries() {
         else m.inversePower = float(1.0 / reflectedPower(links[i].source));
         m.irradiance = linkIrradiance(links[i], receiver);
         entries_.push_back(m);
-        caustic.push_back(causticPart);
       }
       total += w;
     }
@@ -165,7 +159,6 @@ void GatherMixture::buildEntries() {
                         (receiver.kind() == ElementKind::Cluster && receiver.index() < clusterCount);
     if (!(total > 0) || !usable) {
       entries_.resize(start);
-      caustic.resize(start);
     } else {
       // By region (outer regions first where two start together): areaDensityAt stops at the
       // first region that begins after the hit's leaf number.
@@ -174,17 +167,14 @@ void GatherMixture::buildEntries() {
         if (a.regionEnd != b.regionEnd) return a.regionEnd > b.regionEnd;
         return a.source.bits < b.source.bits;
       };
-      // Sorted through an index so that the caustic part follows its entry.
-      order.resize(entries_.size() - start);
-      for (uint32_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::sort(order.begin(), order.end(),
-                [&](uint32_t a, uint32_t b) { return byRegion(entries_[start + a], entries_[start + b]); });
-      sortedEntries.resize(order.size());
-      sortedCaustic.resize(order.size());
-      for (size_t k = 0; k < order.size(); ++k)
-        sortedEntries[k] = entries_[start + order[k]], sortedCaustic[k] = caustic[start + order[k]];
-      std::copy(sortedEntries.begin(), sortedEntries.end(), entries_.begin() + std::ptrdiff_t(start));
-      std::copy(sortedCaustic.begin(), sortedCaustic.end(), caustic.begin() + std::ptrdiff_t(start));
+      std::sort(entries_.begin() + std::ptrdiff_t(start), entries_.end(), byRegion);
+      // Each entry's share from kLinkCaustic links (few receivers have any).
+      for (size_t i = first; i < last; ++i) {
+        if (!(links[i].flags & kLinkCaustic) || !(linkWeight(links[i], receiver) > 0)) continue;
+        caustic.resize(entries_.size(), Rgb(0.0f));
+        for (size_t k = start; k < entries_.size(); ++k)
+          if (entries_[k].source == links[i].source) caustic[k] += linkIrradiance(links[i], receiver);
+      }
       double running = 0;
       for (size_t i = start; i < entries_.size(); ++i) {
         entries_[i].probability = float(entries_[i].probability / total);
@@ -207,7 +197,10 @@ void GatherMixture::buildEntries() {
   }
   entries_.shrink_to_fit();
   specular_.shrink_to_fit();
-  if (std::any_of(caustic.begin(), caustic.end(), [](Rgb c) { return !isBlack(c); })) entryCaustic_ = std::move(caustic);
+  if (!caustic.empty()) {
+    caustic.resize(entries_.size(), Rgb(0.0f));
+    entryCaustic_ = std::move(caustic);
+  }
   choices_.resize(entries_.size());
   for (size_t i = 0; i < entries_.size(); ++i) choices_[i] = {entries_[i].cdf, entries_[i].source};
   bounds_.resize(entries_.size());
