@@ -38,9 +38,10 @@ class Solver {
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
-  // emissionShot: the unshot radiosity holds emission (the first incremental iteration and
-  // every regular one); later incremental iterations shoot reflected light only.
-  std::vector<ShootingSource> collectSources(bool includeLights, bool emissionShot, double* totalWeight) const;
+  // emissionShot: the iteration shoots emission, punctual lights included (the first
+  // incremental iteration and every regular one); later incremental iterations shoot
+  // reflected light only.
+  std::vector<ShootingSource> collectSources(bool emissionShot, double* totalWeight) const;
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
   uint64_t pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4],
@@ -134,10 +135,10 @@ uint32_t Solver::subdivide(uint32_t element) {
   return first;
 }
 
-std::vector<ShootingSource> Solver::collectSources(bool includeLights, bool emissionShot, double* totalWeight) const {
+std::vector<ShootingSource> Solver::collectSources(bool emissionShot, double* totalWeight) const {
   std::vector<ShootingSource> sources;
   double cumulative = 0;
-  if (includeLights)
+  if (emissionShot)
     for (uint32_t i = 0; i < lights_.lightCount(); ++i) {
       const LightInfo& light = lights_.lights()[i];
       if (light.kind == LightKind::Triangle || isBlack(light.power)) continue;  // surfaces shoot as elements
@@ -414,8 +415,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.hierarchy = &h;
     ctx.settings = &used;
     const std::vector<ShootingSource> sources =
-        collectSources(iteration == 0 || phase == Phase::Regular, iteration == 0 || phase == Phase::Regular,
-                       &ctx.totalWeight);
+        collectSources(iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
     if (sources.empty() || !(ctx.totalWeight > 0)) break;
     ctx.sources = &sources;
     ctx.iteration = iteration;
