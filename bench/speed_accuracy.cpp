@@ -16,7 +16,9 @@
 // it to finish its incremental phase (TimedPass1 in pass2_settings.h; guided's pass 1 shoots
 // smaller iterations), pass 2 what is left (gather tables included); the
 // first-pass method spends the whole budget on pass 1. The reference is cached in
-// bench/cache/<scene>-<camera>-<W>x<H>-<spp>spp.exr (git-ignored) unless --reference is given.
+// bench/cache/<scene>-<camera>-<W>x<H>-<spp>spp.exr (git-ignored) unless --reference is given;
+// its metadata names the scene file (path, size, modification time), the camera and the spp,
+// and a cached file that names another is rendered again.
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -24,11 +26,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.h"
 #include "image/display_transform.h"
@@ -67,6 +71,28 @@ struct Options {
   std::vector<std::string> methods{"firstpass", "final", "guided", "path"};
 };
 
+const char* const kUsage =
+    "usage: speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]\n"
+    "         [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]\n"
+    "         [--methods firstpass,final,guided,path] [--seed N] [--seeds K]\n"
+    "Renders SCENE with every method at each wall-clock budget (seconds), compares each image with a\n"
+    "path-traced reference (cached in bench/cache unless --reference is given) and writes NAME.csv,\n"
+    "NAME-chart.png and NAME-sheet.png to DIR (default bench/charts). Defaults: 160x90, budgets\n"
+    "1,2,4,8,16, reference 2048 spp, seed 1, one seed per point.\n";
+
+// A whole-string number for an option, or an error naming the option.
+template <typename T>
+T numberFor(const std::string& option, const std::string& text) {
+  if constexpr (std::is_unsigned_v<T>) {
+    if (!text.empty() && text[0] == '-') throw InputError(option + " wants a number of at least 0, got '" + text + "'");
+  }
+  std::istringstream in(text);
+  T value{};
+  if (!(in >> value) || !in.eof() || (std::is_floating_point_v<T> && !std::isfinite(double(value))))
+    throw InputError(option + " wants a number, got '" + text + "'");
+  return value;
+}
+
 Options parseOptions(int argc, char** argv) {
   Options options;
   for (int i = 1; i < argc; ++i) {
@@ -75,7 +101,10 @@ Options parseOptions(int argc, char** argv) {
       if (i + 1 >= argc) throw InputError(arg + " needs a value");
       return argv[++i];
     };
-    if (arg == "--camera") options.camera = value();
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (arg == "--camera") options.camera = value();
     else if (arg == "--resolution") {
       const std::string v = value();
       if (std::sscanf(v.c_str(), "%dx%d", &options.width, &options.height) != 2 || options.width <= 0 ||
@@ -84,17 +113,20 @@ Options parseOptions(int argc, char** argv) {
     } else if (arg == "--budgets") {
       options.budgets.clear();
       std::stringstream list(value());
-      for (std::string item; std::getline(list, item, ',');) options.budgets.push_back(std::stod(item));
+      for (std::string item; std::getline(list, item, ',');)
+        options.budgets.push_back(numberFor<double>("--budgets", item));
       if (options.budgets.empty() || *std::min_element(options.budgets.begin(), options.budgets.end()) <= 0)
         throw InputError("--budgets wants positive seconds, e.g. 1,2,4");
     } else if (arg == "--reference") options.reference = value();
-    else if (arg == "--reference-spp") options.referenceSpp = std::stoi(value());
-    else if (arg == "--pass1-share") options.pass1Share = std::stod(value());
+    else if (arg == "--reference-spp") {
+      options.referenceSpp = numberFor<int>(arg, value());
+      if (options.referenceSpp < 1) throw InputError("--reference-spp wants at least 1");
+    } else if (arg == "--pass1-share") options.pass1Share = numberFor<double>(arg, value());
     else if (arg == "--out") options.outDir = value();
     else if (arg == "--name") options.name = value();
-    else if (arg == "--seed") options.seed = std::stoull(value());
+    else if (arg == "--seed") options.seed = numberFor<uint64_t>(arg, value());
     else if (arg == "--seeds") {
-      options.seeds = std::stoi(value());
+      options.seeds = numberFor<int>(arg, value());
       if (options.seeds < 1 || options.seeds > 100) throw InputError("--seeds wants 1 to 100");
     }
     else if (arg == "--methods") {
@@ -109,7 +141,7 @@ Options parseOptions(int argc, char** argv) {
     else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
     else options.scene = arg;
   }
-  if (options.scene.empty()) throw InputError("usage: speed_accuracy SCENE [options] (see the file's header)");
+  if (options.scene.empty()) throw InputError(std::string("no scene given\n") + kUsage);
   if (options.pass1Share < 0 || options.pass1Share >= 1) throw InputError("--pass1-share must be in (0, 1)");
   // (0 is the unset default: each method's own share.)
   if (options.name.empty()) options.name = options.scene.stem().string();
@@ -222,6 +254,42 @@ Measurement measure(const View& view, const std::string& method, double budget, 
   return m;
 }
 
+// What identifies a reference: the scene file (path, size, modification time), the camera and
+// the sample count. Written into the cached EXR's metadata and checked when it is read again,
+// so that two scenes with the same file name and camera name (scenes/kitchen/kitchen.gltf and
+// a kitchen.glb elsewhere) or an edited scene never reuse another's reference.
+std::vector<std::pair<std::string, std::string>> referenceIdentity(const View& view) {
+  const Options& o = view.options;
+  const fs::path scene = fs::weakly_canonical(fs::absolute(o.scene));
+  std::error_code error;
+  const auto bytes = fs::file_size(scene, error);
+  const auto modified = fs::last_write_time(scene, error);
+  return {{"method", "path"},
+          {"spp", std::to_string(o.referenceSpp)},
+          {"scene", scene.string()},
+          {"camera", view.camera.name},
+          {"sceneBytes", std::to_string(bytes)},
+          {"sceneModified", std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                               std::chrono::file_clock::to_sys(modified).time_since_epoch())
+                                               .count())}};
+}
+
+// Empty when the cached image fits; otherwise what does not. Keys the file lacks (caches
+// primed with `twopass render`, which writes method, spp, scene and camera) are not checked.
+std::string referenceMismatch(const RenderedImage& cached, const View& view) {
+  const Options& o = view.options;
+  if (cached.width != o.width || cached.height != o.height)
+    return "it is " + std::to_string(cached.width) + "x" + std::to_string(cached.height);
+  for (const auto& [key, wanted] : referenceIdentity(view)) {
+    for (const auto& [cachedKey, value] : cached.metadata) {
+      if (cachedKey != key) continue;
+      const bool same = key == "scene" ? fs::weakly_canonical(fs::path(value)) == fs::path(wanted) : value == wanted;
+      if (!same) return "its " + key + " is '" + value + "', not '" + wanted + "'";
+    }
+  }
+  return {};
+}
+
 RenderedImage obtainReference(const View& view) {
   const Options& o = view.options;
   if (!o.reference.empty()) return readImage(o.reference);
@@ -230,8 +298,14 @@ RenderedImage obtainReference(const View& view) {
                           "-" + std::to_string(o.width) + "x" + std::to_string(o.height) + "-" +
                           std::to_string(o.referenceSpp) + "spp.exr");
   if (fs::exists(cache)) {
-    std::cerr << "reference: " << cache.string() << " (cached)\n";
-    return readImage(cache);
+    RenderedImage cached = readImage(cache);
+    const std::string mismatch = referenceMismatch(cached, view);
+    if (mismatch.empty()) {
+      std::cerr << "reference: " << cache.string() << " (cached)\n";
+      return cached;
+    }
+    std::cerr << "reference: the cached " << cache.string() << " is another reference (" << mismatch
+              << "): rendering this one over it\n";
   }
   std::cerr << "reference: rendering " << o.referenceSpp << " spp path-traced...\n";
   PathTracerSettings settings;
@@ -242,6 +316,12 @@ RenderedImage obtainReference(const View& view) {
   CancelToken cancel;
   PathRenderResult result = renderPathTraced(view.scene, view.camera, settings, cancel, {});
   std::cerr << "reference: " << result.seconds << " s -> " << cache.string() << "\n";
+  for (auto& entry : referenceIdentity(view)) {
+    auto same = std::find_if(result.image.metadata.begin(), result.image.metadata.end(),
+                             [&](const auto& m) { return m.first == entry.first; });
+    if (same != result.image.metadata.end()) same->second = entry.second;
+    else result.image.metadata.push_back(entry);
+  }
   fs::create_directories(cache.parent_path());
   writeImage(result.image, cache, {});
   return std::move(result.image);
