@@ -271,11 +271,8 @@ bool GatherMixture::inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) c
 
 Rgb GatherMixture::causticIrradianceAt(const GatherSources& sources) const {
   Rgb sum(0.0f);
-  if (entryCaustic_.empty()) return sum;
-  for (int r = 0; r < sources.count; ++r) {
-    const GatherSources::Receiver& receiver = sources.receivers[size_t(r)];
-    for (uint32_t k = receiver.first; k < receiver.first + receiver.count; ++k) sum += entryCaustic_[k];
-  }
+  if (causticAtFirst_.empty()) return sum;
+  for (int r = 0; r < sources.count; ++r) sum += causticAtFirst_[sources.receivers[size_t(r)].first];
   return sum;
 }
 

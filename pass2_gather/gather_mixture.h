@@ -188,7 +188,7 @@ class GatherMixture {
   // along mirror and glass chains that only gather rays find (pass1_hmcr/specular_chain.h).
   // Pass2Settings::causticStandIn adds it at the first gathering point instead of that light.
   Rgb causticIrradianceAt(const GatherSources& sources) const;
-  bool hasCausticLinks() const { return !entryCaustic_.empty(); }
+  bool hasCausticLinks() const { return !causticAtFirst_.empty(); }
 
   // Whether `hitLeaf` lies in the region of `source` (its subtree, side included).
   bool contains(ElementId source, ElementId hitLeaf) const;
@@ -293,8 +293,9 @@ class GatherMixture {
   std::vector<EntryChoice> choices_;
   uint32_t pickIndex(const GatherSources& sources, float u) const;
   std::vector<SpecularEntry> specular_;
-  // Per entry, the irradiance of its kLinkCaustic links; empty when there are none.
-  std::vector<Rgb> entryCaustic_;
+  // At each receiver's first entry, the irradiance of its kLinkCaustic links (0 at the other
+  // entries); empty when there are none.
+  std::vector<Rgb> causticAtFirst_;
   CornerValues corners_;
 };
 

@@ -128,7 +128,7 @@ void GatherMixture::buildEntries() {
   clusterReceivers_.assign(clusterCount, {});
   entries_.clear();
   specular_.clear();
-  entryCaustic_.clear();
+  causticAtFirst_.clear();
   std::vector<Rgb> caustic;  // per entry, as entries_; filled once a receiver has caustic links
   const std::vector<Link>& links = solution_->links.all();
   // Links are sorted by (receiver, source, flags): a receiver's links are one run, and its
@@ -198,8 +198,17 @@ void GatherMixture::buildEntries() {
   entries_.shrink_to_fit();
   specular_.shrink_to_fit();
   if (!caustic.empty()) {
+    // Each receiver's total at its first entry: the gathering point reads one value per
+    // receiver of its chain instead of every entry's.
     caustic.resize(entries_.size(), Rgb(0.0f));
-    entryCaustic_ = std::move(caustic);
+    causticAtFirst_.assign(entries_.size(), Rgb(0.0f));
+    auto total = [&](const ReceiverRecord& r) {
+      Rgb sum(0.0f);
+      for (uint32_t k = r.first; k < r.first + r.count; ++k) sum += caustic[k];
+      if (r.count > 0) causticAtFirst_[r.first] = sum;
+    };
+    for (const ElementRecord& r : elementRecords_) total(r.receiver);
+    for (const ReceiverRecord& r : clusterReceivers_) total(r);
   }
   choices_.resize(entries_.size());
   for (size_t i = 0; i < entries_.size(); ++i) choices_[i] = {entries_[i].cdf, entries_[i].source};
@@ -287,7 +296,7 @@ size_t GatherMixture::bytesUsed() const {
          clusterReceivers_.capacity() * sizeof(ReceiverRecord) +
          elementRecords_.capacity() * sizeof(ElementRecord) + bounds_.capacity() * sizeof(EntryBounds) +
          choices_.capacity() * sizeof(EntryChoice) + specular_.capacity() * sizeof(SpecularEntry) +
-         clusterPowerPrefix_.capacity() * sizeof(double);
+         clusterPowerPrefix_.capacity() * sizeof(double) + causticAtFirst_.capacity() * sizeof(Rgb);
 }
 
 }  // namespace twopass
