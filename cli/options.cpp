@@ -304,7 +304,8 @@ two-pass options (render --method final|guided|firstpass, and pass1):
                               or element values (default smooth)
   --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
   --alpha A                   final/guided: BSDF share of the gather mixture (default 0.7)
-  --short-ray F               final: gather rays shorter than F element sizes continue the path (default 1)
+  --short-ray F               final: gather rays shorter than F element sizes continue the path (default 2;
+                              4 pays in renders of thousands of samples per pixel)
   --mirror-light on|off       final/guided: next-event estimation through the planar mirrors the links name
                               (default on, see pass2_gather/mirror_light.h)
   --glass-light on|off        final/guided: next-event estimation through glass, for light sample rays that

@@ -89,13 +89,25 @@ struct Pass2Settings {
   // takes guided's variance down by a quarter against 0.5.
   float alpha = 0.7f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
-  // continues the path instead of reading the element average (final mode only).
-  // Measured on the same box at 128 spp (relative MSE, mean bias): factor 0: 0.00034,
-  // -0.42%; 0.5: 0.00033, -0.46%; 1: 0.00033, -0.49%; 2: 0.00034, -0.50%; 4: 0.00036,
-  // -0.49%. The differences are within the noise at this resolution (the mean bias is
-  // mostly pass 1's own, see the pass-2 report); 1 is the smallest factor that covers
-  // the contact band one element wide, at no measurable cost.
-  float shortRayFactor = 1.0f;
+  // continues the path instead of reading the element average (final mode only): near
+  // contacts and in corners the element average is furthest from the value where the ray
+  // lands. First measured on the Cornell box at 128 spp, where factors 0 to 4 were within
+  // the noise (relative MSE 0.00033-0.00036) and 1 was chosen. Re-measured (22 Dec) where it
+  // matters, in long renders, whose error is mostly final's bias; relative MSE against the
+  // references, which hold noise of their own (R, bench/SPEED_ACCURACY.md), factor 1 / 2 / 4:
+  //   8M-particle pass 1, kitchen 4096 spp   0.000583 / 0.000459 / 0.000379  (R 0.00023)
+  //                       Cornell box 2048   2.73e-5 / 2.47e-5 / 2.42e-5     (R 1.7e-5)
+  //                       office 2048        0.00140 / 0.00134 / 0.00130     (R 0.0011)
+  //                       country kitchen 1024 (factors 1 / 2): 0.00146 / 0.00144
+  //   variance at 64 spp (1M particles) +3-6% at 2, +11-18% at 4; time +2-6% / +6-10%;
+  //   kitchen `--time 1 / 4 / 16`, mean of three seeds: 1: 0.00460 / 0.00112 / 0.000623,
+  //   2: 0.00502 / 0.00108 / 0.000546, 4: 0.00622 / 0.00119 / 0.000526.
+  // 2 is better from a few hundred samples per pixel on and loses only at the 1 s point,
+  // whose pass 1 is coarse (0.5M particles: large elements, so long "short" rays). The mean
+  // bias moves a little further below zero (kitchen -0.14% -> -0.20%): the element values
+  // read in contact regions were a little bright, which hid part of pass 1's own deficit.
+  // Renders of thousands of samples per pixel gain more from 4.
+  float shortRayFactor = 2.0f;
   // Final mode: at the first gathering point, link sources that look smaller than this
   // solid angle (sr) stand in for their light with pass 1's link irradiance, and gather rays
   // that hit them get zero weight (0 = off). See gather_mixture.h for which sources qualify.
