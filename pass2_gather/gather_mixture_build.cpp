@@ -129,7 +129,6 @@ void GatherMixture::buildEntries() {
   entries_.clear();
   specular_.clear();
   causticAtFirst_.clear();
-  std::vector<Rgb> caustic;  // per entry, as entries_; filled once a receiver has caustic links
   const std::vector<Link>& links = solution_->links.all();
   // Links are sorted by (receiver, source, flags): a receiver's links are one run, and its
   // links from one source (several flags) are adjacent.
@@ -168,12 +167,12 @@ void GatherMixture::buildEntries() {
         return a.source.bits < b.source.bits;
       };
       std::sort(entries_.begin() + std::ptrdiff_t(start), entries_.end(), byRegion);
-      // Each entry's share from kLinkCaustic links (few receivers have any).
+      // The receiver's light from kLinkCaustic links (few receivers have any), at its first
+      // entry: a gathering point reads one value per receiver of its chain.
       for (size_t i = first; i < last; ++i) {
         if (!(links[i].flags & kLinkCaustic) || !(linkWeight(links[i], receiver) > 0)) continue;
-        caustic.resize(entries_.size(), Rgb(0.0f));
-        for (size_t k = start; k < entries_.size(); ++k)
-          if (entries_[k].source == links[i].source) caustic[k] += linkIrradiance(links[i], receiver);
+        causticAtFirst_.resize(entries_.size(), Rgb(0.0f));
+        causticAtFirst_[start] += linkIrradiance(links[i], receiver);
       }
       double running = 0;
       for (size_t i = start; i < entries_.size(); ++i) {
@@ -197,19 +196,7 @@ void GatherMixture::buildEntries() {
   }
   entries_.shrink_to_fit();
   specular_.shrink_to_fit();
-  if (!caustic.empty()) {
-    // Each receiver's total at its first entry: the gathering point reads one value per
-    // receiver of its chain instead of every entry's.
-    caustic.resize(entries_.size(), Rgb(0.0f));
-    causticAtFirst_.assign(entries_.size(), Rgb(0.0f));
-    auto total = [&](const ReceiverRecord& r) {
-      Rgb sum(0.0f);
-      for (uint32_t k = r.first; k < r.first + r.count; ++k) sum += caustic[k];
-      if (r.count > 0) causticAtFirst_[r.first] = sum;
-    };
-    for (const ElementRecord& r : elementRecords_) total(r.receiver);
-    for (const ReceiverRecord& r : clusterReceivers_) total(r);
-  }
+  if (!causticAtFirst_.empty()) causticAtFirst_.resize(entries_.size(), Rgb(0.0f));
   choices_.resize(entries_.size());
   for (size_t i = 0; i < entries_.size(); ++i) choices_[i] = {entries_[i].cdf, entries_[i].source};
   bounds_.resize(entries_.size());
