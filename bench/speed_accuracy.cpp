@@ -283,7 +283,8 @@ std::string referenceMismatch(const RenderedImage& cached, const View& view) {
   for (const auto& [key, wanted] : referenceIdentity(view)) {
     for (const auto& [cachedKey, value] : cached.metadata) {
       if (cachedKey != key) continue;
-      const bool same = key == "scene" ? fs::weakly_canonical(fs::path(value)) == fs::path(wanted) : value == wanted;
+      std::error_code error;  // an unreadable path in the metadata is just another scene
+      const bool same = key == "scene" ? fs::weakly_canonical(fs::path(value), error) == fs::path(wanted) : value == wanted;
       if (!same) return "its " + key + " is '" + value + "', not '" + wanted + "'";
     }
   }
