@@ -298,7 +298,7 @@ render options:
 two-pass options (render --method final|guided|firstpass, and pass1):
   --pass1 FILE                use a saved pass-1 solution instead of computing it (render only)
   --particles N               pass-1 particle budget (default 1,000,000 unless --time is given)
-  --eps E                     refinement oracle threshold (default 5e-4)
+  --eps E                     refinement oracle threshold (default 5e-4; 1e-4 pays in long renders)
   --min-area F                smallest element, as a fraction of the total area (default 1e-6)
   --shading smooth|flat       first-pass image, and what final's gather rays read: corner interpolation
                               or element values (default smooth)

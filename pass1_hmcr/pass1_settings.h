@@ -32,6 +32,10 @@ struct Pass1Settings {
   // (average) shot radiosity, Phi_max the total emitted power (luminance); also stop at the
   // minimum area. The receiver level is where the deposit goes, the source level is the
   // link's source.
+  // Finer pays only in long renders (22 Dec, bench/SPEED_ACCURACY.md, "Pass 1's resolution"):
+  // kitchen, `final --time 1 / 4 / 16`, mean relative MSE of three seeds, 5e-4: 0.00493 /
+  // 0.00109 / 0.000541, 1e-4: 0.00640 / 0.00109 / 0.000485 (few particles, fine elements:
+  // noisier values at short budgets).
   float eps = 5e-4f;
   float minAreaFraction = 1e-6f;  // of the total diffuse surface area
   uint64_t seed = 1;
