@@ -106,7 +106,8 @@ struct Pass2Settings {
   // whose pass 1 is coarse (0.5M particles: large elements, so long "short" rays). The mean
   // bias moves a little further below zero (kitchen -0.14% -> -0.20%): the element values
   // read in contact regions were a little bright, which hid part of pass 1's own deficit.
-  // Renders of thousands of samples per pixel gain more from 4.
+  // Renders of thousands of samples per pixel gain more from 4. It costs the mirror-room stress
+  // scene, lit through one mirror only: variance at 64 spp 0.0076 (1) against 0.0125 (2).
   float shortRayFactor = 2.0f;
   // Final mode: at the first gathering point, link sources that look smaller than this
   // solid angle (sr) stand in for their light with pass 1's link irradiance, and gather rays
