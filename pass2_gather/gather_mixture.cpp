@@ -177,7 +177,7 @@ bool GatherMixture::samplePoint(ElementId source, float uChoice, Vec2 uPoint, Ve
   return true;
 }
 
-ElementId GatherMixture::leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const {
+ElementId GatherMixture::leafAt(uint32_t triangle, float b1, float b2, bool frontFace, Vec2* leafSt) const {
   const ElementHierarchy& h = solution_->hierarchy;
   const uint32_t patch = h.patchOfTriangle(triangle);
   if (patch == kNoIndex || !h.patches()[patch].diffuse) return {};
@@ -187,14 +187,15 @@ ElementId GatherMixture::leafAt(uint32_t triangle, float b1, float b2, bool fron
   Vec2 st = h.patchParameters(triangle, b1, b2);  // the root's local coordinates
   while (nodes_[e].firstChild != kNoIndex)
     e = nodes_[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+  if (leafSt) *leafSt = st;
   return ElementId::make(ElementKind::Surface, e);
 }
 
-ElementId GatherMixture::targetAt(uint32_t triangle, float b1, float b2, bool frontFace) const {
+ElementId GatherMixture::targetAt(uint32_t triangle, float b1, float b2, bool frontFace, Vec2* leafSt) const {
   const uint32_t patch = solution_->hierarchy.patchOfTriangle(triangle);
   if (patch == kNoIndex) return {};
   if (!solution_->hierarchy.patches()[patch].diffuse) return ElementId::make(ElementKind::Surface, patch);
-  return leafAt(triangle, b1, b2, frontFace);
+  return leafAt(triangle, b1, b2, frontFace, leafSt);
 }
 
 void GatherMixture::standInsAt(const GatherSources& sources, Vec3 position, Vec3 normal, float maxSolidAngle,

@@ -42,6 +42,7 @@
 // interval of the leaves below it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -164,11 +165,13 @@ class GatherMixture {
 
   // Pass1Solution::leafAt through a compact copy of the element trees' child links (an 8-byte
   // TreeNode per element instead of a 44-byte SurfaceElement per level): the same leaf.
-  ElementId leafAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
+  // `leafSt`, if given, receives the point's local coordinates in that leaf (the descent
+  // computes them anyway), which smoothReflectedAt reads.
+  ElementId leafAt(uint32_t triangle, float b1, float b2, bool frontFace, Vec2* leafSt = nullptr) const;
 
   // What a gather ray's first hit is for the pdf: the leaf on a diffuse surface, the patch's
   // root element on mirror and glass (specular link sources); invalid on a miss.
-  ElementId targetAt(uint32_t triangle, float b1, float b2, bool frontFace) const;
+  ElementId targetAt(uint32_t triangle, float b1, float b2, bool frontFace, Vec2* leafSt = nullptr) const;
 
   // Whether any point of the triangle's patch (either side) holds reflected light, i.e. can
   // be a link sample of a power-sampled source. False for pure emitters such as a window.
@@ -212,6 +215,19 @@ class GatherMixture {
   // back the leaves' noise that smooth reads remove.
   void buildCornerValues();
   const CornerValues* cornerValues() const { return corners_.empty() ? nullptr : &corners_; }
+  // The smooth B_r at local coordinates `leafSt` of a leaf (from leafAt): the same value as
+  // Pass1Solution::smoothReflectedRadiosityAt with cornerValues(), but from the leaf's record,
+  // which the gather has just read, instead of three more arrays. Flat where the leaf has no
+  // corner slots (or before buildCornerValues).
+  Rgb smoothReflectedAt(ElementId leaf, Vec2 leafSt) const {
+    const ElementRecord& r = recordOf(leaf);
+    if (r.cornerOffset == kNoIndex) return r.reflected;
+    const float s = std::clamp(leafSt.x, 0.0f, 1.0f), t = std::clamp(leafSt.y, 0.0f, 1.0f);
+    const Rgb* c = &corners_.radiosity[r.cornerOffset];
+    if (r.quad) return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
+    const float w0 = std::max(0.0f, 1 - s - t);
+    return (c[0] * w0 + c[1] * s + c[2] * t) / (w0 + s + t);
+  }
   size_t entryCount() const { return entries_.size(); }
   size_t bytesUsed() const;
 
@@ -238,10 +254,12 @@ class GatherMixture {
   struct alignas(64) ElementRecord {
     Rgb radiosity{0.0f};           // B, emission included
     Rgb reflected{0.0f};           // B_r; zero off diffuse patches and where not finite
-    uint32_t leafNumber : 31 = 0;  // the element's first leaf number (its own, for a leaf)
+    uint32_t leafNumber : 30 = 0;  // the element's first leaf number (its own, for a leaf)
     uint32_t diffuse : 1 = 0;      // on a diffuse patch (not mirror or glass)
+    uint32_t quad : 1 = 0;         // its patch is a quad (corner interpolation)
     float area = 0;
     ReceiverRecord receiver;       // its own entries and the next receiver up
+    uint32_t cornerOffset = kNoIndex;  // a leaf's first slot in corners_, kNoIndex without
   };
   static_assert(sizeof(ElementRecord) == 64);
   // What areaDensityAt reads of an entry (16 bytes of its 44): it scans every entry of the

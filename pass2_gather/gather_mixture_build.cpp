@@ -30,7 +30,8 @@ void GatherMixture::buildRecords() {
     const Rgb reflected = solution_->reflectedRadiosityOf(id);
     const float share = luminance(reflected);
     if (r.diffuse && share > 0 && std::isfinite(share)) r.reflected = reflected;
-    r.leafNumber = elementRegion_[e].begin & 0x7fffffffu;
+    r.leafNumber = elementRegion_[e].begin & 0x3fffffffu;  // < element count, which ElementId keeps in 30 bits
+    r.quad = h.patches()[elements[e].patch].isQuad ? 1 : 0;
     r.area = elements[e].area;
   }
 }
@@ -274,6 +275,7 @@ void GatherMixture::buildCornerValues() {
     const int n = h.patches()[h.elements()[e].patch].isQuad ? 4 : 3;
     for (int k = 0; k < n; ++k) corners_.radiosity[corners_.offset[e] + uint32_t(k)] *= scale;
   }
+  for (uint32_t e = 0; e < count && e < elementRecords_.size(); ++e) elementRecords_[e].cornerOffset = corners_.offset[e];
 }
 
 size_t GatherMixture::bytesUsed() const {

@@ -38,11 +38,10 @@ float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, Eleme
   return share * bsdfPdf + (1.0f - share) * link;
 }
 
-Rgb GatherTracer::firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const {
+Rgb GatherTracer::firstPassRadianceAt(ElementId target, Vec2 leafSt) const {
   if (!onDiffusePatch(target)) return Rgb(0.0f);
-  const CornerValues* corners = mixture_.cornerValues();
-  const Rgb reflected = corners ? solution_.smoothReflectedRadiosityAt(*corners, target, point.triangle, hit.b1, hit.b2)
-                                : mixture_.reflectedRadiosityOf(target);
+  const Rgb reflected =
+      mixture_.cornerValues() ? mixture_.smoothReflectedAt(target, leafSt) : mixture_.reflectedRadiosityOf(target);
   return reflected * kInvPi;
 }
 
@@ -77,7 +76,7 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
   // Found before the surface point is filled in, so that the fetch of its record (a cache
   // miss, read by the pdf below and by the next vertex) overlaps that work.
   const bool frontFace = dot(direction, scene_.triangleNormal(hit->triangle)) < 0.0f;
-  step->target = mixture_.targetAt(hit->triangle, hit->b1, hit->b2, frontFace);
+  step->target = mixture_.targetAt(hit->triangle, hit->b1, hit->b2, frontFace, &step->targetSt);
   mixture_.prefetch(step->target);
   step->point = scene_.surfacePoint(step->next, *hit);
   if (linkSample) {
@@ -158,6 +157,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
   ElementId knownTarget;              // and its targetAt (the leaf, on a diffuse surface)
+  Vec2 knownSt;                       // the hit's local coordinates in knownTarget
   MirrorChoice mirrors;               // the mirrors of the last gathering point's links
   SpecularChain chain;                // specular vertices since the last gathering point
   uint32_t mirrorOnPath = kNoIndex;   // their planar mirror patch, if there was exactly one
@@ -208,9 +208,10 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     const Bsdf bsdf(material.kind, baseColor, material.ior, point.shadingNormal, point.geometricNormal);
     const bool diffuse = !bsdf.isSpecular();
     // A target on a diffuse patch is the leafAt of the point (mirror / glass targets are not).
+    Vec2 leafSt = knownSt;
     const ElementId leaf = !diffuse ? ElementId{}
                            : known ? (onDiffusePatch(knownTarget) ? knownTarget : ElementId{})
-                                   : mixture_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
+                                   : mixture_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace, &leafSt);
     known.reset();
     if (diffuse && diffuseVertices == 0) {
       out.albedo = albedoTint * baseColor;
@@ -221,7 +222,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       const float elementSize = leaf.valid() ? std::sqrt(mixture_.areaOf(leaf)) : 0.0f;
       if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
-        addLight(throughput * firstPassRadianceAt(point, *hit, leaf), false);
+        addLight(throughput * firstPassRadianceAt(leaf, leafSt), false);
         break;
       }
     }
@@ -334,6 +335,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       hit = nextHit;
       known = nextPoint;
       knownTarget = nextLeaf;
+      knownSt = step.targetSt;
     } else {
       const std::optional<BsdfSample> s = bsdf.sample(wo, uChoices.y, uDirection, TransportMode::Radiance);
       if (!s) break;

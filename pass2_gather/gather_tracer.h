@@ -73,9 +73,10 @@ class GatherTracer {
                   float absCosHit) const;
 
  private:
-  // Pass 1's reflected radiance B_r / pi at a gather ray's hit: smooth or flat as final
-  // reads it; zero off diffuse surfaces (mirror, glass) and outside the hierarchy.
-  Rgb firstPassRadianceAt(const SurfacePoint& point, const Hit& hit, ElementId target) const;
+  // Pass 1's reflected radiance B_r / pi at a gather ray's hit on `target` (local coordinates
+  // `leafSt` there, from targetAt): smooth or flat as final reads it; zero off diffuse surfaces
+  // (mirror, glass) and outside the hierarchy.
+  Rgb firstPassRadianceAt(ElementId target, Vec2 leafSt) const;
   // Whether a targetAt result is an element of a diffuse patch (mirror / glass targets are not).
   bool onDiffusePatch(ElementId target) const { return mixture_.onDiffusePatch(target); }
   // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against
@@ -91,6 +92,7 @@ class GatherTracer {
     Hit hit;
     SurfacePoint point;
     ElementId target;
+    Vec2 targetSt;  // the hit's local coordinates in target (a diffuse leaf)
     Rgb weight{0.0f};
     float pdf = 0;
   };
