@@ -184,8 +184,10 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
       record.flags |= 1;  // kLinkSpecular
       lastSpecularPatch = h.patchOfTriangle(point.triangle);
       const bool refraction = material.kind == MaterialKind::Dielectric && sample->transmitted;
-      chain.add(refraction, !refraction && lastSpecularPatch != kNoIndex && ctx.planarMirrors &&
-                                (*ctx.planarMirrors)[lastSpecularPatch] != 0);
+      chain.add(refraction,
+                !refraction && lastSpecularPatch != kNoIndex && ctx.planarMirrors &&
+                    (*ctx.planarMirrors)[lastSpecularPatch] != 0,
+                d, normalize(newDirection));
       ray.origin = offsetRayOrigin(point.position, n, newDirection);
       ray.direction = newDirection;
       ray.tMax = kInfinity;

@@ -17,7 +17,9 @@ namespace twopass {
 class RenderScene;
 
 // 2: links may carry kLinkCaustic (a version-1 file has no links for that light).
-inline constexpr uint32_t kSolutionFileVersion = 2;
+// 3: kLinkCaustic also covers light that curved glass bent (SpecularChain::undeviated); pass 2
+//    would count that light twice from a version-2 file.
+inline constexpr uint32_t kSolutionFileVersion = 3;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);

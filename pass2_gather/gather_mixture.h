@@ -191,6 +191,8 @@ class GatherMixture {
   // along mirror and glass chains that only gather rays find (pass1_hmcr/specular_chain.h).
   // Pass2Settings::causticStandIn adds it at the first gathering point instead of that light.
   Rgb causticIrradianceAt(const GatherSources& sources) const;
+  // Luminance of pass 1's irradiance at an element (all light, direct and caustic included).
+  float irradianceOf(ElementId e) const { return recordOf(e).irradiance; }
   bool hasCausticLinks() const { return !causticAtFirst_.empty(); }
 
   // Whether `hitLeaf` lies in the region of `source` (its subtree, side included).
@@ -260,6 +262,7 @@ class GatherMixture {
     float area = 0;
     ReceiverRecord receiver;       // its own entries and the next receiver up
     uint32_t cornerOffset = kNoIndex;  // a leaf's first slot in corners_, kNoIndex without
+    float irradiance = 0;              // luminance of pass 1's irradiance E (W/m^2)
   };
   static_assert(sizeof(ElementRecord) == 64);
   // What areaDensityAt reads of an entry (16 bytes of its 44): it scans every entry of the

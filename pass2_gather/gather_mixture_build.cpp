@@ -33,6 +33,8 @@ void GatherMixture::buildRecords() {
     r.leafNumber = elementRegion_[e].begin & 0x3fffffffu;  // < element count, which ElementId keeps in 30 bits
     r.quad = h.patches()[elements[e].patch].isQuad ? 1 : 0;
     r.area = elements[e].area;
+    const float irradiance = luminance(solution_->irradianceOf(id));
+    r.irradiance = std::isfinite(irradiance) ? irradiance : 0.0f;
   }
 }
 

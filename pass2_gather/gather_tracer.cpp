@@ -113,9 +113,9 @@ Rgb GatherTracer::lightThroughMirror(const Bsdf& bsdf, Vec3 wo, Vec3 origin, con
 
 Rgb GatherTracer::lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
                                     const DirectLightSample& light, const Hit& glassHit, int maxInterfaces,
-                                    uint32_t* rays) const {
+                                    bool bentStandsIn, uint32_t* rays) const {
   const LightThroughGlass through = glassLight_.follow(Ray{origin, light.direction}, glassHit, maxInterfaces, rays);
-  if (isBlack(through.radiance)) return Rgb(0.0f);
+  if (isBlack(through.radiance) || (bentStandsIn && through.bent)) return Rgb(0.0f);
   const float pdf = glassLight_.directionPdf(origin, light.direction);
   if (!(pdf > 0.0f)) return Rgb(0.0f);
   // The gather's pdf of the same path: its direction (first hit: the glass patch's root, as
@@ -246,8 +246,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       }
       if (settings_.mode == GatherMode::Final && diffuseVertices == 0 && settings_.causticStandIn &&
           mixture_.hasCausticLinks()) {
-        causticsStoodIn = true;
-        addLight(throughput * baseColor * kInvPi * mixture_.causticIrradianceAt(sources), true);
+        const Rgb caustic = mixture_.causticIrradianceAt(sources);
+        causticsStoodIn = luminance(caustic) <= settings_.causticStandInMaxShare * mixture_.irradianceOf(leaf);
+        if (causticsStoodIn) addLight(throughput * baseColor * kInvPi * caustic, true);
       }
       const Vec3 origin = scene_.spawnRayOrigin(point, wo);
       if (lights_.lightCount() > 0) {
@@ -269,7 +270,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
               Hit first = *blocker;
               first.t *= length(shadow.direction);  // along the unit direction
               addLight(throughput *
-                           lightThroughGlass(bsdf, wo, origin, sources, light, first, interfacesLeft, &out.rays),
+                           lightThroughGlass(bsdf, wo, origin, sources, light, first, interfacesLeft,
+                                             causticsStoodIn && diffuseVertices == 0, &out.rays),
                        diffuseVertices == 0);
             }
             if (!blocked) {
@@ -341,7 +343,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       if (!s) break;
       mirrorOnPath = diffuseVertices > 0 && chain.vertices() == 0 ? mirrorLight_.planarMirrorPatch(point) : kNoIndex;
       if (diffuseVertices > 0)
-        chain.add(material.kind == MaterialKind::Dielectric && s->transmitted, mirrorOnPath != kNoIndex);
+        chain.add(material.kind == MaterialKind::Dielectric && s->transmitted, mirrorOnPath != kNoIndex, -wo,
+                  normalize(s->direction));
       glassChoice = material.kind == MaterialKind::Dielectric && s->transmitted ? glassChoice * s->pdf : 0.0f;
       throughput *= s->weight;
       radianceScale *= s->radianceScale;

@@ -100,8 +100,9 @@ class GatherTracer {
   // from `origin` first hits glass at `glassHit` (t along the unit light direction):
   // f x transmitted L x weight / p_L, to be multiplied by the throughput; black unless an
   // emitter lies beyond the glass; at most `maxInterfaces` refractions (GlassLight::follow).
+  // Black also for a bent chain when `bentStandsIn` (final's caustic stand-in holds that light).
   Rgb lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, const GatherSources& sources,
-                        const DirectLightSample& light, const Hit& glassHit, int maxInterfaces,
+                        const DirectLightSample& light, const Hit& glassHit, int maxInterfaces, bool bentStandsIn,
                         uint32_t* rays) const;
   bool sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec3 wo, const GatherSources& sources,
                     float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step, uint32_t* rays) const;

@@ -62,6 +62,7 @@ LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, int ma
   float choice = 1.0f;
   Ray current = ray;
   Hit hit = firstHit;
+  SpecularChain chain;
   for (int interfaces = 0;; ++interfaces) {
     const SurfacePoint point = scene_.surfacePoint(current, hit);
     const Material& material = scene_.description().materials[point.material];
@@ -71,6 +72,7 @@ LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, int ma
       if (isBlack(emitted)) return out;
       out.radiance = transmittance * emitted;
       out.choiceProbability = choice;
+      out.bent = chain.gatherOnly();
       return out;
     }
     if (material.kind != MaterialKind::Dielectric || interfaces >= maxInterfaces) return out;
@@ -82,6 +84,7 @@ LightThroughGlass GlassLight::follow(const Ray& ray, const Hit& firstHit, int ma
     // The sample's weight is the transmittance over its choice probability, (1 - F) / (1 - F).
     transmittance *= s->weight * s->pdf;
     choice *= s->pdf;
+    chain.add(true, false, normalize(current.direction), normalize(s->direction));
     current = Ray{scene_.spawnRayOrigin(point, s->direction), s->direction};
     ++*rays;
     const std::optional<Hit> next = scene_.intersect(current);

@@ -39,6 +39,9 @@ namespace twopass {
 struct LightThroughGlass {
   Rgb radiance{0.0f};           // emitted radiance times the transmittance of every interface
   float choiceProbability = 0;  // product of (1 - F): the gather's chance of the same refractions
+  // The refractions bent the ray (curved glass): a chain SpecularChain calls gather-only,
+  // whose light final's caustic stand-in takes from pass 1 at the first gathering point.
+  bool bent = false;
 };
 
 class GlassLight {

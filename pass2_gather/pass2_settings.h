@@ -178,13 +178,26 @@ struct Pass2Settings {
   // after short gather rays): 0.005117 -> 0.005113, no change.
   bool rouletteControlVariate = true;
   // Final mode: at the first gathering point, emitted light along mirror and glass chains
-  // that next-event estimation cannot sample (pass1_hmcr/specular_chain.h: reflections in
-  // curved glass and steel, several mirrors, more than SpecularChain::kMaxRefractions
-  // refractions) comes from pass 1's kLinkCaustic links, and gather rays that find it give
-  // it weight 0, so it is counted once. Such light is what the rare gather rays that reach a
-  // lamp through a tumbler make into sparkles; the links spread it over pass 1's elements.
+  // that next-event estimation cannot sample well (pass1_hmcr/specular_chain.h: reflections
+  // in curved glass and steel, several mirrors, refractions that curved glass bends, more
+  // than SpecularChain::kMaxRefractions refractions) comes from pass 1's kLinkCaustic links,
+  // and gather rays (and glass-light samples) that find it give it weight 0, so it is counted
+  // once. Such light is what the rare gather rays that reach a lamp through a tumbler make
+  // into sparkles; the links spread it over pass 1's elements.
   // Measured in bench/SPEED_ACCURACY.md ("Caustic stand-ins").
   bool causticStandIn = true;
+  // ... but only at points where that light is at most this share of pass 1's irradiance
+  // there: where it is much of the light (a focused caustic, the shadow of a glass) its shape
+  // matters more than its noise, the gather finds it often, and element resolution would blur
+  // it. A per-point choice, so the light is still counted once. Measured on
+  // scenes/stress/caustic (a glass ball under a small lamp: 160 x 107, 1M-particle pass 1,
+  // relative MSE against a 2048-spp path-traced image, seeds 1 and 2 at 64 spp / seed 3 at 512):
+  //   share 0.1: 0.0050, 0.0055 / 0.0165    0.25: 0.0050, 0.0056 / 0.0162
+  //   share 0.5: 0.0057, 0.0064 / 0.0170    every point: 0.066, 0.071 / 0.068 (the spot blurred)
+  //   reflections only, at every point (09b1c63): 0.0049, 0.111 / 0.018 (its sparkles)
+  // (The reference has sparkles of its own: the ranking, not the values, is the result.)
+  // On the kitchen no point's share exceeds 0.25: its images are the same for 0.25 to 1000.
+  float causticStandInMaxShare = 0.25f;
   GatherMode mode = GatherMode::Final;
 };
 

@@ -1,6 +1,7 @@
 // Caustic stand-ins (Pass2Settings::causticStandIn, pass1_hmcr/specular_chain.h): emitted light
-// along mirror and glass chains that next-event estimation cannot sample comes, at final's
-// first gathering point, from pass 1's kLinkCaustic links instead of from gather rays.
+// along mirror and glass chains that next-event estimation cannot sample well comes, at
+// final's first gathering points where it is a minor part of the light, from pass 1's
+// kLinkCaustic links instead of from gather rays.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -94,6 +95,67 @@ TEST(Pass2CausticStandIn, CountsTheLightOnceAndWithLessNoise) {
   EXPECT_LT(std::fabs(c.z), 4.0);
   EXPECT_NEAR(c.b, path, 0.015 * path);
   EXPECT_LT(variance[1], 0.85 * variance[0]);
+}
+
+// The Cornell box (no blocks) with a faceted glass ball on the floor, off the lamp's axis:
+// light through it is bent (curved glass), which the glass light follows but rarely lands on
+// the lamp with: the sparkles of the kitchen's table around its glasses.
+SceneDescription cornellBoxWithGlassBall() {
+  SceneDescription d = pass1test::cornellBox(false);
+  test::addIcosphere(d, {0.2f, 0.1f, 0.25f}, 0.1f, 3,
+                     addMaterial(d, pass2test::specularMaterial("glass", MaterialKind::Dielectric, Rgb(1.0f))));
+  return d;
+}
+
+// As above, for light bent by glass. Where the ball's light is more than
+// Pass2Settings::causticStandInMaxShare of what a point gets (its shadow, the focused spot) the
+// gather keeps it, since element resolution would blur it; elsewhere the links stand in. The
+// mean must stay, and the noise falls: a little at the default share, much more where the
+// links stand in everywhere (share 1). Measured (6 seeds of 24 x 24 at 64 spp, 400,000
+// particles): means off / default / share 1 / path 0.12619 / 0.12613 / 0.12610 / 0.12683;
+// direct-layer variance against off 0.899 and 0.449.
+TEST(Pass2CausticStandIn, CountsLightBentByGlassOnce) {
+  const RenderScene scene(cornellBoxWithGlassBall());
+  const Pass1Solution solution = pass2test::solve(scene, 400'000);
+  double caustic = 0, total = 0;
+  for (const Link& l : solution.links.all()) {
+    total += sumComponents(l.power);
+    if (l.flags & kLinkCaustic) caustic += sumComponents(l.power);
+  }
+  std::printf("glass ball: caustic links carry %.2f%% of the links' power\n", 100.0 * caustic / total);
+  EXPECT_GT(caustic, 0.01 * total);  // measured 3.2%
+  constexpr int kSeeds = 6;
+  constexpr int kOff = 0, kDefault = 1, kEverywhere = 2;
+  std::vector<double> means[3];
+  double variance[3] = {0, 0, 0};
+  for (int config = kOff; config <= kEverywhere; ++config) {
+    std::vector<std::vector<float>> direct;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      Pass2Settings s = pass2test::pass2Settings(GatherMode::Final, 24, 24, 64, uint64_t(seed));
+      s.causticStandIn = config != kOff;
+      if (config == kEverywhere) s.causticStandInMaxShare = 1.0f;
+      const RenderedImage image = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image;
+      means[config].push_back(pass2test::layerMean(image));
+      direct.push_back(image.findLayer("direct")->pixels);
+    }
+    for (size_t i = 0; i < direct[0].size(); ++i) {
+      double m = 0, m2 = 0;
+      for (const auto& d : direct) m += d[i] / kSeeds, m2 += double(d[i]) * d[i] / kSeeds;
+      variance[config] += (m2 - m * m) * kSeeds / (kSeeds - 1);
+    }
+  }
+  double path = 0;
+  for (int seed = 1; seed <= 4; ++seed)
+    path += pass2test::layerMean(pass2test::renderPath(scene, pass2test::kCornellCamera, 24, 24, 1024, uint64_t(seed)).image) / 4;
+  for (int config : {kDefault, kEverywhere}) {
+    const pass2test::MeanComparison c = pass2test::compareImageMeans(means[kOff], means[config]);
+    std::printf("share %s: means off %.5f, on %.5f (z %.2f), path %.5f; direct-layer variance on / off %.3f\n",
+                config == kDefault ? "default" : "1", c.a, c.b, c.z, path, variance[config] / variance[kOff]);
+    EXPECT_LT(std::fabs(c.z), 4.0);
+    EXPECT_NEAR(c.b, path, 0.015 * path);
+  }
+  EXPECT_LT(variance[kDefault], 0.95 * variance[kOff]);
+  EXPECT_LT(variance[kEverywhere], 0.6 * variance[kOff]);
 }
 
 }  // namespace

@@ -75,7 +75,27 @@ TEST(Pass2GlassLight, FollowsAPaneWithFresnelTransmittance) {
     EXPECT_NEAR(through.choiceProbability, expected, 1e-5f) << degrees;
     EXPECT_NEAR(through.radiance.x, radiance.x * expected, 1e-4f) << degrees;
     EXPECT_NEAR(through.radiance.z, radiance.z * expected, 1e-4f) << degrees;
+    EXPECT_FALSE(through.bent) << degrees;  // out of the pane as it went in
   }
+}
+
+// Through curved glass the ray leaves bent (SpecularChain::undeviated): light the caustic
+// stand-in of final may hold instead.
+TEST(Pass2GlassLight, SaysWhenTheGlassBentTheRay) {
+  SceneDescription d;
+  const uint32_t lamp = addMaterial(d, test::diffuse(Rgb(0.0f), Rgb(5.0f)));
+  addQuad(d, {-50, 2, -50}, {50, 2, -50}, {50, 2, 50}, {-50, 2, 50}, lamp, "lamp");  // facing down
+  test::addIcosphere(d, {0, 1, 0}, 0.5f, 3, addMaterial(d, glassMaterial()));
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  const GlassLight glass(scene, lights);
+  const Ray ray{{0.2f, 0.1f, 0.1f}, normalize(Vec3{0.05f, 1.0f, 0.0f})};  // off the sphere's centre
+  const std::optional<Hit> hit = scene.intersect(ray);
+  ASSERT_TRUE(hit && glass.isGlass(hit->triangle));
+  uint32_t rays = 0;
+  const LightThroughGlass through = glass.follow(ray, *hit, GlassLight::kMaxInterfaces, &rays);
+  ASSERT_FALSE(isBlack(through.radiance));
+  EXPECT_TRUE(through.bent);
 }
 
 // Under the glass cover every shadow ray towards the lamp is blocked: the gather alone finds
