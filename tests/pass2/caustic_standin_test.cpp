@@ -59,42 +59,63 @@ TEST(Pass1CausticLinks, OnlyChainsThatLightSamplingCannotReachAreFlagged) {
   EXPECT_GT(caustic, 0.02 * total);  // measured 5.8%
 }
 
+// Final renders of 24 x 24 at 64 spp over six seeds: each image's mean, and the direct layer's
+// variance across the seeds summed over pixel channels (where the stood-in light lands).
+struct FinalRuns {
+  std::vector<double> means;
+  double directVariance = 0;
+};
+FinalRuns renderFinalSeeds(const RenderScene& scene, const Pass1Solution& solution, bool standIn,
+                           float maxShare = Pass2Settings{}.causticStandInMaxShare) {
+  constexpr int kSeeds = 6;
+  FinalRuns runs;
+  std::vector<std::vector<float>> direct;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    Pass2Settings s = pass2test::pass2Settings(GatherMode::Final, 24, 24, 64, uint64_t(seed));
+    s.causticStandIn = standIn;
+    s.causticStandInMaxShare = maxShare;
+    const RenderedImage image = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image;
+    runs.means.push_back(pass2test::layerMean(image));
+    direct.push_back(image.findLayer("direct")->pixels);
+  }
+  for (size_t i = 0; i < direct[0].size(); ++i) {
+    double m = 0, m2 = 0;
+    for (const auto& d : direct) m += d[i] / kSeeds, m2 += double(d[i]) * d[i] / kSeeds;
+    runs.directVariance += (m2 - m * m) * kSeeds / (kSeeds - 1);
+  }
+  return runs;
+}
+
+// The path tracer's image mean: 4 seeds of 24 x 24 at 1024 spp.
+double pathMean(const RenderScene& scene) {
+  double path = 0;
+  for (int seed = 1; seed <= 4; ++seed)
+    path += pass2test::layerMean(pass2test::renderPath(scene, pass2test::kCornellCamera, 24, 24, 1024, uint64_t(seed)).image) / 4;
+  return path;
+}
+
+// The stand-in keeps final's image mean (against final without it and the path tracer) and
+// returns its direct layer's variance over that without it.
+double expectMeanKept(const char* what, const FinalRuns& off, const FinalRuns& on, double path) {
+  const pass2test::MeanComparison c = pass2test::compareImageMeans(off.means, on.means);
+  const double ratio = on.directVariance / off.directVariance;
+  std::printf("%s: means off %.5f, on %.5f (z %.2f), path %.5f; direct-layer variance on / off %.3f\n", what, c.a, c.b,
+              c.z, path, ratio);
+  EXPECT_LT(std::fabs(c.z), 4.0) << what;
+  EXPECT_NEAR(c.b, path, 0.015 * path) << what;
+  return ratio;
+}
+
 // Counted once: with the stand-in on, final's image mean is that of final without it and of
 // the path tracer, while the noise of its direct layer (where that light lands) goes down.
 // Measured (6 seeds of 24 x 24 at 64 spp, 400,000 particles; the path tracer 4 seeds at 1024
-// spp): means off / on / path 0.10313 / 0.10338 (z 0.79) / 0.10350; direct-layer variance
+// spp): means off / on / path 0.10313 / 0.10338 (z 0.78) / 0.10350; direct-layer variance
 // on / off 0.70.
 TEST(Pass2CausticStandIn, CountsTheLightOnceAndWithLessNoise) {
   const RenderScene scene(cornellBoxWithThreeMirrors());
   const Pass1Solution solution = pass2test::solve(scene, 400'000);
-  constexpr int kSeeds = 6;
-  std::vector<double> means[2];
-  double variance[2] = {0, 0};
-  for (int on = 0; on < 2; ++on) {
-    std::vector<std::vector<float>> direct;
-    for (int seed = 1; seed <= kSeeds; ++seed) {
-      Pass2Settings s = pass2test::pass2Settings(GatherMode::Final, 24, 24, 64, uint64_t(seed));
-      s.causticStandIn = on != 0;
-      const RenderedImage image = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image;
-      means[on].push_back(pass2test::layerMean(image));
-      direct.push_back(image.findLayer("direct")->pixels);
-    }
-    // Sum over pixel channels of the variance across seeds.
-    for (size_t i = 0; i < direct[0].size(); ++i) {
-      double m = 0, m2 = 0;
-      for (const auto& d : direct) m += d[i] / kSeeds, m2 += double(d[i]) * d[i] / kSeeds;
-      variance[on] += (m2 - m * m) * kSeeds / (kSeeds - 1);
-    }
-  }
-  double path = 0;
-  for (int seed = 1; seed <= 4; ++seed)
-    path += pass2test::layerMean(pass2test::renderPath(scene, pass2test::kCornellCamera, 24, 24, 1024, uint64_t(seed)).image) / 4;
-  const pass2test::MeanComparison c = pass2test::compareImageMeans(means[0], means[1]);
-  std::printf("means: off %.5f, on %.5f (z %.2f), path %.5f; direct-layer variance on / off %.3f\n", c.a, c.b, c.z, path,
-              variance[1] / variance[0]);
-  EXPECT_LT(std::fabs(c.z), 4.0);
-  EXPECT_NEAR(c.b, path, 0.015 * path);
-  EXPECT_LT(variance[1], 0.85 * variance[0]);
+  const FinalRuns off = renderFinalSeeds(scene, solution, false);
+  EXPECT_LT(expectMeanKept("three mirrors", off, renderFinalSeeds(scene, solution, true), pathMean(scene)), 0.85);
 }
 
 // The Cornell box (no blocks) with a faceted glass ball on the floor, off the lamp's axis:
@@ -124,38 +145,10 @@ TEST(Pass2CausticStandIn, CountsLightBentByGlassOnce) {
   }
   std::printf("glass ball: caustic links carry %.2f%% of the links' power\n", 100.0 * caustic / total);
   EXPECT_GT(caustic, 0.01 * total);  // measured 3.2%
-  constexpr int kSeeds = 6;
-  constexpr int kOff = 0, kDefault = 1, kEverywhere = 2;
-  std::vector<double> means[3];
-  double variance[3] = {0, 0, 0};
-  for (int config = kOff; config <= kEverywhere; ++config) {
-    std::vector<std::vector<float>> direct;
-    for (int seed = 1; seed <= kSeeds; ++seed) {
-      Pass2Settings s = pass2test::pass2Settings(GatherMode::Final, 24, 24, 64, uint64_t(seed));
-      s.causticStandIn = config != kOff;
-      if (config == kEverywhere) s.causticStandInMaxShare = 1.0f;
-      const RenderedImage image = pass2test::renderPass2(scene, solution, pass2test::kCornellCamera, s).image;
-      means[config].push_back(pass2test::layerMean(image));
-      direct.push_back(image.findLayer("direct")->pixels);
-    }
-    for (size_t i = 0; i < direct[0].size(); ++i) {
-      double m = 0, m2 = 0;
-      for (const auto& d : direct) m += d[i] / kSeeds, m2 += double(d[i]) * d[i] / kSeeds;
-      variance[config] += (m2 - m * m) * kSeeds / (kSeeds - 1);
-    }
-  }
-  double path = 0;
-  for (int seed = 1; seed <= 4; ++seed)
-    path += pass2test::layerMean(pass2test::renderPath(scene, pass2test::kCornellCamera, 24, 24, 1024, uint64_t(seed)).image) / 4;
-  for (int config : {kDefault, kEverywhere}) {
-    const pass2test::MeanComparison c = pass2test::compareImageMeans(means[kOff], means[config]);
-    std::printf("share %s: means off %.5f, on %.5f (z %.2f), path %.5f; direct-layer variance on / off %.3f\n",
-                config == kDefault ? "default" : "1", c.a, c.b, c.z, path, variance[config] / variance[kOff]);
-    EXPECT_LT(std::fabs(c.z), 4.0);
-    EXPECT_NEAR(c.b, path, 0.015 * path);
-  }
-  EXPECT_LT(variance[kDefault], 0.95 * variance[kOff]);
-  EXPECT_LT(variance[kEverywhere], 0.6 * variance[kOff]);
+  const FinalRuns off = renderFinalSeeds(scene, solution, false);
+  const double path = pathMean(scene);
+  EXPECT_LT(expectMeanKept("default share", off, renderFinalSeeds(scene, solution, true), path), 0.95);
+  EXPECT_LT(expectMeanKept("share 1", off, renderFinalSeeds(scene, solution, true, 1.0f), path), 0.6);
 }
 
 }  // namespace
