@@ -138,12 +138,7 @@ Rgb Pass1Solution::smoothValue(const CornerValues& corners, ElementId leaf, uint
   const std::vector<Rgb>& values = wantIrradiance ? corners.irradiance : corners.radiosity;
   const SurfaceElement& e = hierarchy.elements()[leaf.index()];
   const Vec2 st = localCoordinates(e, hierarchy.patchParameters(triangle, b1, b2));
-  const float s = std::clamp(st.x, 0.0f, 1.0f), t = std::clamp(st.y, 0.0f, 1.0f);
-  const Rgb* c = &values[corners.offset[leaf.index()]];
-  if (hierarchy.patches()[e.patch].isQuad)
-    return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
-  const float w0 = std::max(0.0f, 1 - s - t);
-  return (c[0] * w0 + c[1] * s + c[2] * t) / (w0 + s + t);
+  return interpolateCorners(&values[corners.offset[leaf.index()]], hierarchy.patches()[e.patch].isQuad, st);
 }
 
 Rgb Pass1Solution::smoothReflectedRadiosity(uint32_t triangle, float b1, float b2, bool frontFace) const {
@@ -157,11 +152,6 @@ Rgb Pass1Solution::smoothIrradiance(uint32_t triangle, float b1, float b2, bool 
 Rgb Pass1Solution::smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
                                             bool frontFace) const {
   return smoothValue(corners, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, false);
-}
-
-Rgb Pass1Solution::smoothReflectedRadiosityAt(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1,
-                                              float b2) const {
-  return smoothValue(corners, leaf, triangle, b1, b2, false);
 }
 
 Rgb Pass1Solution::smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2,

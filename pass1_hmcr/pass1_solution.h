@@ -2,6 +2,7 @@
 // the settings used and statistics; plus the queries pass 2 and the first-pass image need.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -44,6 +45,15 @@ struct CornerValues {
   bool empty() const { return offset.empty(); }
   size_t bytesUsed() const { return offset.capacity() * 4 + (radiosity.capacity() + irradiance.capacity()) * sizeof(Rgb); }
 };
+
+// The corner interpolation at local coordinates st of a leaf whose corner values start at c:
+// bilinear on quads (corners (0,0) (1,0) (1,1) (0,1)), barycentric on triangles.
+inline Rgb interpolateCorners(const Rgb* c, bool quad, Vec2 st) {
+  const float s = std::clamp(st.x, 0.0f, 1.0f), t = std::clamp(st.y, 0.0f, 1.0f);
+  if (quad) return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
+  const float w0 = std::max(0.0f, 1 - s - t);
+  return (c[0] * w0 + c[1] * s + c[2] * t) / (w0 + s + t);
+}
 
 // A link arriving at a receiver, with enough of the source to sample a point on it.
 struct LinkView {
@@ -88,9 +98,6 @@ class Pass1Solution {
   Rgb smoothReflectedRadiosity(const CornerValues& corners, uint32_t triangle, float b1, float b2,
                                bool frontFace) const;
   Rgb smoothIrradiance(const CornerValues& corners, uint32_t triangle, float b1, float b2, bool frontFace) const;
-  // The same for a caller that already holds the point's leaf (leafAt of the same point).
-  Rgb smoothReflectedRadiosityAt(const CornerValues& corners, ElementId leaf, uint32_t triangle, float b1,
-                                 float b2) const;
 
   // Links arriving at `leaf`, its ancestor elements and its ancestor clusters.
   void linksArriving(ElementId leaf, std::vector<LinkView>& out) const;

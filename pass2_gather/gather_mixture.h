@@ -42,7 +42,6 @@
 // interval of the leaves below it.
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -217,18 +216,14 @@ class GatherMixture {
   // back the leaves' noise that smooth reads remove.
   void buildCornerValues();
   const CornerValues* cornerValues() const { return corners_.empty() ? nullptr : &corners_; }
-  // The smooth B_r at local coordinates `leafSt` of a leaf (from leafAt): the same value as
-  // Pass1Solution::smoothReflectedRadiosityAt with cornerValues(), but from the leaf's record,
-  // which the gather has just read, instead of three more arrays. Flat where the leaf has no
-  // corner slots (or before buildCornerValues).
+  // The smooth B_r at local coordinates `leafSt` of a leaf (from leafAt): the value
+  // Pass1Solution::smoothReflectedRadiosity gives with cornerValues(), read from the leaf's
+  // record, which the gather has just fetched, instead of three more arrays. Flat where the
+  // leaf has no corner slots (or before buildCornerValues).
   Rgb smoothReflectedAt(ElementId leaf, Vec2 leafSt) const {
     const ElementRecord& r = recordOf(leaf);
     if (r.cornerOffset == kNoIndex) return r.reflected;
-    const float s = std::clamp(leafSt.x, 0.0f, 1.0f), t = std::clamp(leafSt.y, 0.0f, 1.0f);
-    const Rgb* c = &corners_.radiosity[r.cornerOffset];
-    if (r.quad) return c[0] * ((1 - s) * (1 - t)) + c[1] * (s * (1 - t)) + c[2] * (s * t) + c[3] * ((1 - s) * t);
-    const float w0 = std::max(0.0f, 1 - s - t);
-    return (c[0] * w0 + c[1] * s + c[2] * t) / (w0 + s + t);
+    return interpolateCorners(&corners_.radiosity[r.cornerOffset], r.quad != 0, leafSt);
   }
   size_t entryCount() const { return entries_.size(); }
   size_t bytesUsed() const;
