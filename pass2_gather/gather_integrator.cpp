@@ -34,6 +34,8 @@ void validate(const Pass2Settings& s) {
                      "that pass 1 missed would be lost");
   if (!(s.shortRayFactor >= 0.0f) || !std::isfinite(s.shortRayFactor))
     throw InputError("pass 2: the short-ray factor must be a non-negative number");
+  if (!(s.causticStandInMaxShare >= 0.0f))
+    throw InputError("pass 2: the caustic stand-in's share of the irradiance must be a non-negative number");
   if (!(s.linkStandInSolidAngle >= 0.0f) || !(s.linkStandInSolidAngle <= 4.0f * kPi))
     throw InputError("pass 2: the link stand-in solid angle must be in [0, 4 pi] steradians");
 }

@@ -38,6 +38,11 @@ float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, Eleme
   return share * bsdfPdf + (1.0f - share) * link;
 }
 
+bool GatherTracer::isShortRay(ElementId leaf, float distance) const {
+  const float elementSize = leaf.valid() ? std::sqrt(mixture_.areaOf(leaf)) : 0.0f;
+  return distance < settings_.shortRayFactor * elementSize;
+}
+
 Rgb GatherTracer::firstPassRadianceAt(ElementId target, Vec2 leafSt) const {
   if (!onDiffusePatch(target)) return Rgb(0.0f);
   const Rgb reflected =
@@ -219,8 +224,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       pixelEstimate = luminance(out.firstPass);
     }
     if (diffuse && diffuseVertices > 0 && settings_.mode == GatherMode::Final) {
-      const float elementSize = leaf.valid() ? std::sqrt(mixture_.areaOf(leaf)) : 0.0f;
-      if (!(distanceSinceDiffuse < settings_.shortRayFactor * elementSize)) {
+      if (!isShortRay(leaf, distanceSinceDiffuse)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
         addLight(throughput * firstPassRadianceAt(leaf, leafSt), false);
         break;
@@ -318,7 +322,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // in final mode after short rays (a long one just reads the element: nothing to save).
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
-           nextHit.t < settings_.shortRayFactor * std::sqrt(mixture_.areaOf(nextLeaf)))) {
+           isShortRay(nextLeaf, nextHit.t))) {
         expectedContribution = luminance(throughput * mixture_.radiosityOf(nextLeaf)) * kInvPi;
         if (settings_.rouletteControlVariate)
           rouletteControl = throughput * mixture_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings

@@ -77,6 +77,10 @@ class GatherTracer {
   // `leafSt` there, from targetAt): smooth or flat as final reads it; zero off diffuse surfaces
   // (mirror, glass) and outside the hierarchy.
   Rgb firstPassRadianceAt(ElementId target, Vec2 leafSt) const;
+  // Final mode: whether a gather ray reaching `leaf` after `distance` (from the gathering
+  // point, through any mirrors) is short, so that the path goes on instead of reading the
+  // element (Pass2Settings::shortRayFactor); the roulette after the gather asks the same.
+  bool isShortRay(ElementId leaf, float distance) const;
   // Whether a targetAt result is an element of a diffuse patch (mirror / glass targets are not).
   bool onDiffusePatch(ElementId target) const { return mixture_.onDiffusePatch(target); }
   // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against

@@ -105,7 +105,8 @@ struct Pass2Settings {
   // 2 is better from a few hundred samples per pixel on and loses only at the 1 s point,
   // whose pass 1 is coarse (0.5M particles: large elements, so long "short" rays). The mean
   // bias moves a little further below zero (kitchen -0.14% -> -0.20%): the element values
-  // read in contact regions were a little bright, which hid part of pass 1's own deficit.
+  // read in contact regions were a little bright, which hid part of the long reads' deficit
+  // at element resolution (bench/SPEED_ACCURACY.md, "Where final's mean bias comes from").
   // Renders of thousands of samples per pixel gain more from 4. It costs the mirror-room stress
   // scene, lit through one mirror only: variance at 64 spp 0.0076 (1) against 0.0125 (2).
   float shortRayFactor = 2.0f;
