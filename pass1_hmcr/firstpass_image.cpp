@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <cmath>
 #include <string>
 
 #include "core/error.h"
@@ -100,8 +101,9 @@ RenderedImage renderFirstPassImage(const RenderScene& scene, const Pass1Solution
     for (int y = rows.begin(); y < rows.end(); ++y)
       for (int x = 0; x < width; ++x) {
         const uint64_t pixel = uint64_t(y) * uint64_t(width) + uint64_t(x);
-        Rgb sum{0.0f}, albedoSum{0.0f};
-        Vec3 normalSum{0.0f};
+        // Sums in double, divided in double, as every other method's film
+        // (image/sample_accumulator.h).
+        double sum[3] = {0, 0, 0}, albedoSum[3] = {0, 0, 0}, normalSum[3] = {0, 0, 0};
         double depthSum = 0;
         int depthSamples = 0;
         for (int s = 0; s < settings.samplesPerPixel; ++s) {
@@ -109,10 +111,12 @@ RenderedImage renderFirstPassImage(const RenderScene& scene, const Pass1Solution
           const Vec2 jitter = settings.samplesPerPixel == 1 ? Vec2{0.5f, 0.5f} : rng.next2D();
           const FirstPassSample sample = traceCameraPath(
               scene, solution, corners, pinhole.generateRay(float(x) + jitter.x, float(y) + jitter.y), settings, rng);
-          sum += sample.radiance;
-          albedoSum += sample.albedo;
+          for (int c = 0; c < 3; ++c) {
+            sum[c] += sample.radiance[c];
+            albedoSum[c] += sample.albedo[c];
+            normalSum[c] += sample.normal[c];
+          }
           if (sample.hitSomething) {
-            normalSum += sample.normal;
             depthSum += sample.depth;
             ++depthSamples;
           }
@@ -121,19 +125,18 @@ RenderedImage renderFirstPassImage(const RenderScene& scene, const Pass1Solution
             e[0] = sample.elementColour.x, e[1] = sample.elementColour.y, e[2] = sample.elementColour.z;
           }
         }
-        const float inv = 1.0f / float(settings.samplesPerPixel);
-        sum *= inv;
-        albedoSum *= inv;
+        const double inv = 1.0 / double(settings.samplesPerPixel);
         float* p = &beauty.pixels[pixel * 4];
-        p[0] = sum.x, p[1] = sum.y, p[2] = sum.z, p[3] = 1.0f;
         float* a = &albedo.pixels[pixel * 3];
-        a[0] = albedoSum.x, a[1] = albedoSum.y, a[2] = albedoSum.z;
-        const float normalLength = length(normalSum);
-        if (normalLength > 0) {
-          const Vec3 n = normalSum / normalLength;
-          float* o = &normal.pixels[pixel * 3];
-          o[0] = n.x, o[1] = n.y, o[2] = n.z;
+        for (int c = 0; c < 3; ++c) {
+          p[c] = float(sum[c] * inv);
+          a[c] = float(albedoSum[c] * inv);
         }
+        p[3] = 1.0f;
+        const double normalLength =
+            std::sqrt(normalSum[0] * normalSum[0] + normalSum[1] * normalSum[1] + normalSum[2] * normalSum[2]);
+        if (normalLength > 0)
+          for (int c = 0; c < 3; ++c) normal.pixels[pixel * 3 + size_t(c)] = float(normalSum[c] / normalLength);
         if (depthSamples > 0) distance.pixels[pixel] = float(depthSum / depthSamples);
       }
   });
