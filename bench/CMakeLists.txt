@@ -8,5 +8,5 @@ endforeach()
 # The speed-against-accuracy chart renders with every method (pass 2 too) and draws with
 # OpenImageIO; it has its own plain main() (benchmark::benchmark brings no main of its own).
 if(TARGET speed_accuracy)
-  target_link_libraries(speed_accuracy PRIVATE twopass_pass2 twopass_image OpenImageIO::OpenImageIO)
+  target_link_libraries(speed_accuracy PRIVATE twopass_render twopass_image OpenImageIO::OpenImageIO)
 endif()

@@ -11,11 +11,10 @@
 // chart give the means and the standard error of the mean relative MSE (error bars). Each
 // seed renders every method of a budget before the next seed (the machine's speed drifts).
 //
-// Two-pass budgets cover pass 1 and pass 2 as `twopass render --time` splits them: pass 1
-// gets --pass1-share of the budget (default final 0.25, guided 0.1) and may run on to 0.75 of
-// it to finish its incremental phase (TimedPass1 in pass2_settings.h; guided's pass 1 shoots
-// smaller iterations), pass 2 what is left (gather tables included); the
-// first-pass method spends the whole budget on pass 1. The reference is cached in
+// Every render goes through the method layer as `twopass render --time` does
+// (render/render_frames.h): two-pass budgets are split between the passes as TwoPassBudget
+// says (render/two_pass_budget.h; --pass1-share overrides pass 1's share), and the first-pass
+// method spends the whole budget on pass 1. The reference is cached in
 // bench/cache/<scene>-<camera>-<W>x<H>-<spp>spp.exr (git-ignored) unless --reference is given;
 // its metadata names the scene file (path, size, modification time), the camera and the spp,
 // and a cached file that names another is rendered again.
@@ -38,10 +37,7 @@
 #include "image/display_transform.h"
 #include "image/image_compare.h"
 #include "image/image_output.h"
-#include "pass1_hmcr/firstpass_image.h"
-#include "pass1_hmcr/pass1_solver.h"
-#include "pass2_gather/gather_integrator.h"
-#include "path_tracer/path_integrator.h"
+#include "render/render_frames.h"
 #include "scene/gltf/gltf_loader.h"
 #include "scene/render_scene.h"
 
@@ -187,70 +183,37 @@ struct View {
   const Options& options;
 };
 
-// As `twopass render --time B`: `budget` is pass 1's share, and the incremental phase may
-// run on to `incrementalBudget` (0.75 B there); `mode`: whose pass-1 iterations (TimedPass1).
-Pass1Solution timedPass1(const View& view, double budget, double incrementalBudget = 0,
-                         std::optional<GatherMode> mode = std::nullopt) {
-  Pass1Settings settings;
-  if (mode) TimedPass1::applyTo(*mode, settings);
-  settings.seed = view.options.seed;
-  settings.timeBudgetSeconds = budget;
-  settings.incrementalTimeBudgetSeconds = incrementalBudget;
-  settings.particles = 0;  // the time decides, as `twopass render --time`
-  return solvePass1(view.scene, settings);
+// One frame of `view` through the method layer, as `twopass render` would render it.
+FrameResult renderThroughMethodLayer(const View& view, RenderRequest request) {
+  const FrameRequest frame{view.camera, view.options.width, view.options.height};
+  const CancelToken cancel;
+  struct Keep final : RenderObserver {
+    FrameResult result;
+    void frameFinished(size_t, FrameResult& r) override { result = std::move(r); }
+  } keep;
+  renderFrames(view.scene, std::span<const FrameRequest>(&frame, 1), request, cancel, keep);
+  return std::move(keep.result);
 }
 
-FirstPassImageSettings firstPassSettings(const View& view) {
-  FirstPassImageSettings settings;
-  settings.width = view.options.width;
-  settings.height = view.options.height;
-  settings.seed = view.options.seed;
-  return settings;  // the library's 16 jittered spp
-}
-
-// One render with `method` under `budget` seconds; `image` receives the picture.
+// One render with `method` under `budget` seconds, as `twopass render --time`; `image`
+// receives the picture.
 Measurement measure(const View& view, const std::string& method, double budget, RenderedImage& image) {
-  CancelToken cancel;
+  RenderRequest request;
+  request.method = method;
+  request.timeBudgetSeconds = budget;
+  request.seed = view.options.seed;
+  // The first-pass image keeps its fixed sample count; the others draw what the time allows.
+  if (method != "firstpass") request.samplesPerPixel = 0;
+  if (view.options.pass1Share > 0) request.pass1TimeShare = view.options.pass1Share;
+  FrameResult result = renderThroughMethodLayer(view, request);
   Measurement m;
   m.method = method;
   m.budget = budget;
-  const auto start = Clock::now();
-  if (method == "path") {
-    PathTracerSettings settings;
-    settings.width = view.options.width;
-    settings.height = view.options.height;
-    settings.samplesPerPixel = 0;
-    settings.timeBudgetSeconds = budget;
-    settings.seed = view.options.seed;
-    PathRenderResult result = renderPathTraced(view.scene, view.camera, settings, cancel, {});
-    m.spp = result.samplesPerPixel;
-    image = std::move(result.image);
-  } else if (method == "firstpass") {
-    const Pass1Solution solution = timedPass1(view, budget);
-    m.pass1 = solution.statistics.seconds;
-    m.particles = solution.statistics.particles;
-    const FirstPassImageSettings settings = firstPassSettings(view);
-    m.spp = settings.samplesPerPixel;
-    image = renderFirstPassImage(view.scene, solution, view.camera, settings);
-  } else {
-    const GatherMode mode = method == "final" ? GatherMode::Final : GatherMode::Guided;
-    const double share = view.options.pass1Share > 0 ? view.options.pass1Share : TimedPass1::share(mode);
-    const Pass1Solution solution = timedPass1(view, budget * share, budget * TimedPass1::kIncrementalShare,
-                                              mode);
-    m.pass1 = solution.statistics.seconds;
-    m.particles = solution.statistics.particles;
-    Pass2Settings settings;
-    settings.width = view.options.width;
-    settings.height = view.options.height;
-    settings.mode = mode;
-    settings.seed = view.options.seed;
-    settings.samplesPerPixel = 0;
-    settings.timeBudgetSeconds = std::max(1e-3, budget - secondsSince(start));
-    Pass2RenderResult result = renderFinalGather(view.scene, solution, view.camera, settings, cancel, {});
-    m.spp = result.samplesPerPixel;
-    image = std::move(result.image);
-  }
-  m.wall = secondsSince(start);
+  m.wall = result.wallSeconds;
+  m.pass1 = result.pass1.seconds;
+  m.particles = result.pass1.particles;
+  m.spp = result.samplesPerPixel;
+  image = std::move(result.image);
   return m;
 }
 
@@ -309,14 +272,12 @@ RenderedImage obtainReference(const View& view) {
               << "): rendering this one over it\n";
   }
   std::cerr << "reference: rendering " << o.referenceSpp << " spp path-traced...\n";
-  PathTracerSettings settings;
-  settings.width = o.width;
-  settings.height = o.height;
-  settings.samplesPerPixel = o.referenceSpp;
-  settings.seed = kReferenceSeed;
-  CancelToken cancel;
-  PathRenderResult result = renderPathTraced(view.scene, view.camera, settings, cancel, {});
-  std::cerr << "reference: " << result.seconds << " s -> " << cache.string() << "\n";
+  RenderRequest request;
+  request.method = "path";
+  request.samplesPerPixel = o.referenceSpp;
+  request.seed = kReferenceSeed;
+  FrameResult result = renderThroughMethodLayer(view, request);
+  std::cerr << "reference: " << result.renderSeconds << " s -> " << cache.string() << "\n";
   for (auto& entry : referenceIdentity(view)) {
     auto same = std::find_if(result.image.metadata.begin(), result.image.metadata.end(),
                              [&](const auto& m) { return m.first == entry.first; });

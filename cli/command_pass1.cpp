@@ -6,11 +6,28 @@
 #include "cli/progress_bar.h"
 #include "cli/render_setup.h"
 #include "core/error.h"
-#include "pass1_hmcr/pass1_solver.h"
 #include "pass1_hmcr/solution_file.h"
+#include "render/render_frames.h"
 #include "scene/render_scene.h"
 
 namespace twopass::cli {
+namespace {
+
+class Pass1Observer final : public RenderObserver {
+ public:
+  explicit Pass1Observer(bool quiet) : progress_(quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto) {}
+  ProgressCallback progress() override { return progress_.callback(); }
+  void warning(const std::string& message) override {
+    progress_.finish();
+    std::cerr << "twopass: warning: " << message << "\n";
+  }
+  void finish() { progress_.finish(); }
+
+ private:
+  ProgressBar progress_;
+};
+
+}  // namespace
 
 int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel) {
   const auto folder = std::filesystem::absolute(options.output).parent_path();
@@ -18,11 +35,13 @@ int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel) {
     throw InputError("output " + options.output.string() + ": folder " + folder.string() + " does not exist");
   const auto threadLimit = limitThreads(options.threads);
   const RenderScene scene(loadSceneWithWarnings(options.scene, options.allowExternalFiles));
-  const Pass1Settings settings = makePass1Settings(options.pass1, options.timeBudgetSeconds, options.seed);
-  ProgressBar progress(options.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
-  const Pass1Solution solution = solvePass1(scene, settings, progress.callback(), &cancel);
-  progress.finish();
-  warnIfPass1Unfinished(solution, cancel.cancelled());
+  RenderRequest request;
+  request.pass1 = {options.pass1.particles, options.pass1.eps, options.pass1.minAreaFraction};
+  request.timeBudgetSeconds = options.timeBudgetSeconds;
+  request.seed = options.seed;
+  Pass1Observer observer(options.quiet);
+  const Pass1Solution solution = computePass1(scene, request, cancel, observer);
+  observer.finish();
   saveSolution(solution, options.output);
   if (!options.quiet) {
     const Pass1Statistics& s = solution.statistics;

@@ -1,6 +1,6 @@
 find_package(nlohmann_json 3 REQUIRED)
 
-twopass_module(twopass_image image OpenImageIO::OpenImageIO PkgConfig::OCIO nlohmann_json::nlohmann_json)
+twopass_module(twopass_image image OpenImageIO::OpenImageIO PkgConfig::OCIO nlohmann_json::nlohmann_json TBB::tbb)
 
 # The shipped OCIO config travels with the build: copied next to the executables
 # (build/share/twopass/ocio/config.ocio), found at run time relative to /proc/self/exe, with

@@ -1,6 +1,7 @@
 // Per-pixel sums of the samples of a progressive render, resolved into a RenderedImage with
 // the layers every method writes: beauty RGBA, named RGB layers (albedo, direct, ...), the
-// normal N and the depth Z. Shared by the path tracer and pass 2.
+// normal N and the depth Z, and optionally one RGB layer holding each pixel's first sample
+// (image/camera_render.h).
 //
 // Sums are doubles added in sample order, so a pixel's value does not depend on how the
 // samples were split into passes or tiles; tiles write disjoint pixels, so threads need no
@@ -21,11 +22,13 @@ namespace twopass {
 
 class SampleAccumulator {
  public:
-  // `rgbLayers`: the names of the RGB layers after the beauty, in the order samples give them.
-  SampleAccumulator(int width, int height, std::vector<std::string> rgbLayers)
-      : width_(width), height_(height), names_(std::move(rgbLayers)),
+  // `rgbLayers`: the names of the RGB layers after the beauty, in the order samples give them;
+  // `firstSampleLayer`: the name of a layer of first-sample values after Z (empty: none).
+  SampleAccumulator(int width, int height, std::vector<std::string> rgbLayers, std::string firstSampleLayer = {})
+      : width_(width), height_(height), names_(std::move(rgbLayers)), firstSampleName_(std::move(firstSampleLayer)),
         stride_(3 * (names_.size() + 2)),  // beauty, the named layers, normal
-        sums_(stride_ * pixels()), depth_(pixels()), samples_(pixels()), depthSamples_(pixels()) {}
+        sums_(stride_ * pixels()), depth_(pixels()), samples_(pixels()), depthSamples_(pixels()),
+        firstSample_(firstSampleName_.empty() ? 0 : pixels()) {}
 
   size_t pixels() const { return size_t(width_) * size_t(height_); }
 
@@ -43,6 +46,9 @@ class SampleAccumulator {
       depth_[pixel] += depth;
       depthSamples_[pixel] += 1;
     }
+  }
+  void setFirstSampleValue(size_t pixel, Rgb value) {
+    if (!firstSample_.empty()) firstSample_[pixel] = value;
   }
   // After a pass: the pixel now holds `count` samples.
   void setSampleCount(size_t pixel, uint32_t count) { samples_[pixel] = count; }
@@ -76,15 +82,23 @@ class SampleAccumulator {
     for (ImageLayer& layer : named) image.layers.push_back(std::move(layer));
     image.layers.push_back(std::move(normal));
     image.layers.push_back(std::move(depth));
+    if (!firstSampleName_.empty()) {
+      ImageLayer first{firstSampleName_, {"R", "G", "B"}, std::vector<float>(3 * n)};
+      for (size_t p = 0; p < n; ++p)
+        for (int c = 0; c < 3; ++c) first.pixels[3 * p + size_t(c)] = firstSample_[p][c];
+      image.layers.push_back(std::move(first));
+    }
     return image;
   }
 
  private:
   int width_, height_;
   std::vector<std::string> names_;
+  std::string firstSampleName_;
   size_t stride_;
   std::vector<double> sums_, depth_;
   std::vector<uint32_t> samples_, depthSamples_;
+  std::vector<Rgb> firstSample_;
 };
 
 }  // namespace twopass

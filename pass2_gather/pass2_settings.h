@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "pass1_hmcr/pass1_settings.h"
+#include "image/camera_render.h"
 
 namespace twopass {
 
@@ -17,44 +17,8 @@ enum class GatherMode : uint8_t {
   Guided,
 };
 
-// How a two-pass render under a time budget B shares it (`twopass render --time` and the
-// speed-against-accuracy chart): pass 1 gets share x B, and may run on to kIncrementalShare x B
-// to finish its incremental phase (a final image with most of the light unshot is 20% too
-// dark: the office at 2 s; one with fewer samples is only noisier); pass 2 gets the rest.
-// Shares measured on the kitchen (bench/SPEED_ACCURACY.md), path / method relative MSE at 4
-// and 16 s: final 0.25: 9.7x, 3.5x, 0.5: 7.8x, 3.0x; guided 0.25: 0.77x, 0.70x, 0.1: 0.98x,
-// 0.98x (a larger pass 1 makes every guided sample dearer: more links to sum, and guided does
-// not read pass 1's values, only its sampling hints).
-// Guided's pass 1 also shoots smaller iterations, and not necessarily one particle per patch
-// (Pass1Settings::timedParticlesPerIteration, timedIterationsCoverPatches): it is only a guide,
-// and at the usual 200,000 (or the patch count) its incremental phase alone took 500,000
-// particles and 0.45 s on the kitchen, half of a 1 s budget, and 2.36M particles and 4.2 s of
-// 15 on the 1M-triangle country kitchen. Mean relative MSE of seeds 1 and 2, 160 x 90:
-//   kitchen --time 1 / 2 / 4 / 16:  200,000: 0.108 / 0.0349 / 0.0146 / 0.00369
-//                                    50,000: 0.079 / 0.0320 / 0.0153 / 0.00377
-//                                    25,000: 0.076 / 0.0335 / 0.0153 / 0.00364
-//   country kitchen --time 15: the patch count: 0.0127; 50,000: 0.0107
-struct TimedPass1 {
-  static constexpr double kIncrementalShare = 0.75;
-  static constexpr double kFinalShare = 0.25, kGuidedShare = 0.1;
-  static constexpr uint64_t kGuidedParticlesPerIteration = 50'000;
-  static constexpr double share(GatherMode mode) { return mode == GatherMode::Guided ? kGuidedShare : kFinalShare; }
-  // Guided's iterations, as above; final keeps pass 1's defaults.
-  static void applyTo(GatherMode mode, Pass1Settings& settings) {
-    if (mode != GatherMode::Guided) return;
-    settings.timedParticlesPerIteration = kGuidedParticlesPerIteration;
-    settings.timedIterationsCoverPatches = false;
-  }
-};
-
-struct Pass2Settings {
-  int width = 640, height = 480;
-  // Samples per pixel; with a time budget the maximum (0 = as many as the time allows).
-  int samplesPerPixel = 16;
-  double timeBudgetSeconds = 0;  // 0 = none
-  // Maximum number of scattering events along a camera path (as the path tracer's).
-  int maxDepth = 64;
-  uint64_t seed = 1;
+// The shared camera-render settings (16 samples per pixel by default), then pass 2's own.
+struct Pass2Settings : CameraRenderSettings {
   // Share of BSDF (cosine) sampling in the gather mixture; the rest follows the links.
   // Measured on the Cornell box with blocks (1M-particle pass 1, 48 x 48, 32 spp, mean of
   // two seeds, relative MSE against a 4096-spp path-traced reference), guided / final:

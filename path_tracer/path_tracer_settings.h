@@ -1,18 +1,13 @@
-// Settings of the reference path tracer.
+// Settings of the reference path tracer: the shared camera-render settings, 64 samples per
+// pixel by default.
 #pragma once
 
-#include <cstdint>
+#include "image/camera_render.h"
 
 namespace twopass {
 
-struct PathTracerSettings {
-  int width = 640, height = 480;
-  // Samples per pixel; with a time budget the maximum (0 = as many as the time allows).
-  int samplesPerPixel = 64;
-  double timeBudgetSeconds = 0; /*0 = none*/
-  // Maximum number of scattering events: 0 shows emitters only, 1 is direct lighting.
-  int maxDepth = 64;
-  uint64_t seed = 1;
+struct PathTracerSettings : CameraRenderSettings {
+  PathTracerSettings() { samplesPerPixel = 64; }
 };
 
 }  // namespace twopass

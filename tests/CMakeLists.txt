@@ -18,10 +18,12 @@ twopass_test_suite(scene twopass_scene)
 twopass_test_suite(gltf twopass_gltf)
 twopass_test_suite(image twopass_image)
 twopass_test_suite(path_tracer twopass_path_tracer twopass_gltf)
-twopass_test_suite(pass1 twopass_pass1 twopass_gltf twopass_path_tracer)
-twopass_test_suite(pass2 twopass_pass2 twopass_path_tracer twopass_gltf)
+twopass_test_suite(pass1 twopass_pass1 twopass_firstpass twopass_gltf twopass_path_tracer)
+# The first-pass image (pass 1 seen from a camera).
+twopass_test_suite(firstpass twopass_firstpass twopass_gltf)
+twopass_test_suite(pass2 twopass_pass2 twopass_firstpass twopass_path_tracer twopass_gltf)
 # The scene library: every file of scenes/ loads, is lit and renders (scenes/manifest.json).
-twopass_test_suite(scenes twopass_path_tracer twopass_pass1 twopass_pass2 twopass_gltf)
+twopass_test_suite(scenes twopass_path_tracer twopass_pass1 twopass_firstpass twopass_pass2 twopass_gltf)
 # Command-line tests run build/twopass as a user would (exit codes, messages, outputs).
 twopass_test_suite(cli twopass_cli)
 if(TARGET test_cli)

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "pass1_hmcr/firstpass_image.h"
+#include "firstpass_image/firstpass_image.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass1_test_scenes.h"

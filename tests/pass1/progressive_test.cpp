@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "pass1_hmcr/firstpass_image.h"
+#include "firstpass_image/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass1_test_scenes.h"
 

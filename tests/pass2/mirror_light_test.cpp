@@ -6,7 +6,7 @@
 
 #include "core/rng.h"
 #include "materials/bsdf.h"
-#include "pass1_hmcr/firstpass_image.h"
+#include "firstpass_image/firstpass_image.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_test_util.h"
 #include "scene/gltf/gltf_loader.h"

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "pass1_hmcr/firstpass_image.h"
+#include "firstpass_image/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"

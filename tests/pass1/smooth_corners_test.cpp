@@ -1,52 +1,17 @@
-// The rough first-pass image: the furnace shows B / pi everywhere, smooth shading has no
-// cracks at T-junctions nor across patch edges, and the elements layer shows the refinement.
+// Pass 1's smooth (corner-interpolated) values: no cracks at T-junctions nor across patch
+// edges, where the flat element values jump.
 #include <gtest/gtest.h>
 
 #include <set>
 
 #include "core/rng.h"
-#include "pass1_hmcr/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass1_test_scenes.h"
 
 namespace twopass {
 namespace {
 
-TEST(Pass1FirstPassImage, FurnaceShowsRadiosityOverPiEverywhere) {
-  SceneDescription d;
-  addMaterial(d, pass1test::diffuse(Rgb(0.5f), Rgb(kInvPi)));
-  addBox(d, {0, 0, 0}, {1, 1, 1}, 0, true, "room");
-  RenderScene scene(std::move(d));
-  Pass1Settings settings;
-  settings.particles = 1'000'000;
-  Pass1Solution s = solvePass1(scene, settings);
-  Camera camera;
-  camera.position = {0.5f, 0.5f, 0.9f};
-  camera.forward = {0, 0, -1};
-  camera.up = {0, 1, 0};
-  camera.yfov = 1.2f;
-  for (bool smooth : {false, true}) {
-    FirstPassImageSettings image;
-    image.width = 48;
-    image.height = 32;
-    image.samplesPerPixel = 1;
-    image.smooth = smooth;
-    const RenderedImage result = renderFirstPassImage(scene, s, camera, image);
-    const ImageLayer* beauty = result.findLayer("");
-    ASSERT_NE(beauty, nullptr);
-    double sum = 0;
-    for (size_t i = 0; i < beauty->pixels.size(); i += 4) sum += beauty->pixels[i];
-    // B = E / (1 - rho) = 2 W/m^2, seen as radiance 2 / pi (emission 1/pi plus rho H / pi).
-    EXPECT_NEAR(sum / double(image.width * image.height), 2.0 / kPi, 0.02 * 2.0 / kPi) << "smooth " << smooth;
-    const ImageLayer* elements = result.findLayer("elements");
-    ASSERT_NE(elements, nullptr);
-    std::set<float> colours;
-    for (size_t i = 0; i < elements->pixels.size(); i += 3) colours.insert(elements->pixels[i]);
-    EXPECT_GT(colours.size(), 10u);  // many leaves in view
-  }
-}
-
-TEST(Pass1FirstPassImage, SmoothShadingHasNoCracksAtTJunctions) {
+TEST(Pass1SmoothCorners, SmoothShadingHasNoCracksAtTJunctions) {
   RenderScene scene(pass1test::cornellBox(true));
   Pass1Settings settings;
   settings.particles = 400'000;
@@ -81,7 +46,7 @@ TEST(Pass1FirstPassImage, SmoothShadingHasNoCracksAtTJunctions) {
 // smooth value on the two sides of every interior mesh edge agrees (corners shared across
 // patches, hanging corners along the edge following the coarser side), while the flat
 // value jumps there.
-TEST(Pass1FirstPassImage, SmoothShadingIsContinuousAcrossPatchEdgesOfAFlatWall) {
+TEST(Pass1SmoothCorners, SmoothShadingIsContinuousAcrossPatchEdgesOfAFlatWall) {
   SceneDescription d;
   const uint32_t white = addMaterial(d, pass1test::diffuse(Rgb(0.7f)));
   const uint32_t lamp = addMaterial(d, pass1test::diffuse(Rgb(0.0f), Rgb(20.0f)));

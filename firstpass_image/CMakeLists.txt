@@ -1,0 +1,1 @@
+twopass_module(twopass_firstpass firstpass_image twopass_pass1 twopass_scene twopass_image)

@@ -1,0 +1,185 @@
+#include "render/render_methods.h"
+
+#include <algorithm>
+#include <array>
+
+#include "firstpass_image/firstpass_image.h"
+#include "pass1_hmcr/pass1_solver.h"
+#include "pass1_hmcr/solution_file.h"
+#include "pass2_gather/gather_integrator.h"
+#include "path_tracer/path_integrator.h"
+#include "render/two_pass_budget.h"
+
+namespace twopass {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// --preview-every rewrites the image while pass 1 runs: cheap, edges may alias.
+constexpr int kPreviewSamples = 4;
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+enum class Pass1Origin { Computed, Loaded, EarlierFrame };
+
+// The solution an earlier frame made, else the request's file loaded, else pass 1 computed
+// within `timeBudgetSeconds` (0: by particles).
+Pass1Origin obtainPass1(MethodContext& c, double timeBudgetSeconds, const Pass1IterationCallback& onIteration = {},
+                        double incrementalTimeBudgetSeconds = 0, std::optional<GatherMode> gather = std::nullopt) {
+  if (c.shared.solution) return Pass1Origin::EarlierFrame;
+  if (!c.request.pass1File.empty()) {
+    c.shared.solution.emplace(loadSolution(c.request.pass1File, c.scene));
+    return Pass1Origin::Loaded;
+  }
+  const Pass1Settings settings =
+      pass1SettingsFor(c.request.pass1, c.request.seed, timeBudgetSeconds, incrementalTimeBudgetSeconds, gather);
+  const Pass1Solution& solution =
+      c.shared.solution.emplace(solvePass1(c.scene, settings, c.observer.progress(), &c.cancel, onIteration));
+  const std::string warning = pass1UnfinishedWarning(solution, c.cancel.cancelled());
+  if (!warning.empty()) c.observer.warning(warning);
+  return Pass1Origin::Computed;
+}
+
+std::string describePass1(const Pass1Solution& solution, Pass1Origin origin) {
+  const Pass1Statistics& s = solution.statistics;
+  return "pass 1: " + std::to_string(s.iterations) + " iterations, " + std::to_string(s.particles) + " particles, " +
+         std::to_string(solution.leafCount()) + " leaves, " + std::to_string(solution.links.size()) + " links" +
+         (origin == Pass1Origin::EarlierFrame ? " (the first frame's)"
+          : origin == Pass1Origin::Loaded     ? " (loaded)"
+                                              : " in " + std::to_string(s.seconds) + " s");
+}
+
+FirstPassImageSettings firstPassSettings(const MethodContext& c, int samplesPerPixel) {
+  FirstPassImageSettings settings;
+  settings.width = c.frame.width;
+  settings.height = c.frame.height;
+  settings.samplesPerPixel = samplesPerPixel;
+  settings.maxDepth = c.request.maxDepth;
+  settings.smooth = c.request.smoothShading;
+  settings.seed = c.request.seed;
+  return settings;
+}
+
+FrameResult frameResult(CameraRenderResult&& render, const MethodContext& c, std::string summary) {
+  FrameResult result;
+  result.image = std::move(render.image);
+  result.summary = std::move(summary);
+  result.interrupted = render.interrupted;
+  result.samplesPerPixel = render.samplesPerPixel;
+  result.renderSeconds = render.seconds;
+  result.wallSeconds = secondsSince(c.start);
+  if (c.shared.solution) result.pass1 = c.shared.solution->statistics;
+  return result;
+}
+
+FrameResult renderPathFrame(MethodContext& c) {
+  PathTracerSettings settings;
+  settings.width = c.frame.width;
+  settings.height = c.frame.height;
+  settings.timeBudgetSeconds = c.request.timeBudgetSeconds;
+  // Under a time budget alone the sample count is open-ended.
+  settings.samplesPerPixel = c.request.samplesPerPixel.value_or(c.request.timeBudgetSeconds > 0 ? 0 : settings.samplesPerPixel);
+  settings.maxDepth = c.request.maxDepth;
+  settings.seed = c.request.seed;
+  CameraRenderResult render = renderPathTraced(c.scene, c.frame.camera, settings, c.cancel, c.observer.progress(), c.start);
+  const std::string summary =
+      std::to_string(render.samplesPerPixel) + " spp in " + std::to_string(render.seconds) + " s";
+  return frameResult(std::move(render), c, summary);
+}
+
+// Pass 1 with the whole budget, then the image at its sample count.
+FrameResult renderFirstPassFrame(MethodContext& c) {
+  const FirstPassImageSettings settings =
+      firstPassSettings(c, c.request.samplesPerPixel.value_or(FirstPassImageSettings{}.samplesPerPixel));
+  Pass1IterationCallback preview;
+  if (c.request.previewEvery > 0 && !c.shared.solution) {
+    FirstPassImageSettings previewSettings = settings;
+    previewSettings.samplesPerPixel = std::min(settings.samplesPerPixel, kPreviewSamples);
+    preview = [&c, previewSettings](const Pass1Solution& current, uint32_t iteration) {
+      if (iteration % uint32_t(c.request.previewEvery) != 0) return;
+      c.observer.preview(c.frameIndex, renderFirstPassImage(c.scene, current, c.frame.camera, previewSettings));
+    };
+  }
+  const Pass1Origin origin = obtainPass1(c, c.request.timeBudgetSeconds, preview);
+  const Pass1Solution& solution = *c.shared.solution;
+  // Interrupted during pass 1: the rough image of what was solved is still shown in full.
+  const bool interruptedBefore = c.cancel.cancelled();
+  const CancelToken notCancelled;
+  CameraRenderResult render = renderFirstPass(c.scene, solution, c.frame.camera, settings,
+                                              interruptedBefore ? notCancelled : c.cancel, c.observer.progress());
+  render.interrupted |= interruptedBefore;
+  FrameResult result = frameResult(std::move(render), c, describePass1(solution, origin));
+  result.pass1Reused = origin != Pass1Origin::Computed;
+  return result;
+}
+
+// Pass 1 (or its file), then the per-pixel gather. Under a time budget, shared as
+// TwoPassBudget says; the gather tables count in the budget of the frame that builds them.
+FrameResult renderGatherFrame(MethodContext& c, GatherMode mode) {
+  const double budget = c.request.timeBudgetSeconds;
+  const bool computePass1 = c.request.pass1File.empty() && !c.shared.solution;
+  const double share = c.request.pass1TimeShare.value_or(TwoPassBudget::share(mode));
+  const Pass1Origin origin = obtainPass1(c, computePass1 ? budget * share : 0, {},
+                                         computePass1 ? budget * TwoPassBudget::kIncrementalShare : 0, mode);
+  const Pass1Solution& solution = *c.shared.solution;
+  // Interrupted during pass 1: the rough image is all there is to show.
+  if (c.cancel.cancelled()) {
+    const CancelToken notCancelled;
+    CameraRenderResult render = renderFirstPass(c.scene, solution, c.frame.camera,
+                                                firstPassSettings(c, FirstPassImageSettings{}.samplesPerPixel),
+                                                notCancelled, {});
+    render.interrupted = true;
+    return frameResult(std::move(render), c, describePass1(solution, origin));
+  }
+  Pass2Settings settings = c.request.gather;
+  settings.width = c.frame.width;
+  settings.height = c.frame.height;
+  settings.mode = mode;
+  settings.seed = c.request.seed;
+  settings.maxDepth = c.request.maxDepth;
+  settings.smoothGather = c.request.smoothShading;
+  const auto pass2Start = Clock::now();
+  if (budget > 0) {
+    settings.timeBudgetSeconds = std::max(1e-3, budget - std::chrono::duration<double>(pass2Start - c.start).count());
+    settings.samplesPerPixel = c.request.samplesPerPixel.value_or(0);
+  } else {
+    settings.timeBudgetSeconds = 0;
+    settings.samplesPerPixel = c.request.samplesPerPixel.value_or(Pass2Settings{}.samplesPerPixel);
+  }
+  if (!c.shared.tables) c.shared.tables.emplace(buildGatherTables(solution, settings));
+  CameraRenderResult render =
+      renderFinalGather(c.scene, *c.shared.tables, c.frame.camera, settings, c.cancel, c.observer.progress(), pass2Start);
+  const std::string summary = describePass1(solution, origin) + "; pass 2: " + std::to_string(render.samplesPerPixel) +
+                              " spp in " + std::to_string(render.seconds) + " s";
+  FrameResult result = frameResult(std::move(render), c, summary);
+  result.pass1Reused = origin != Pass1Origin::Computed;
+  return result;
+}
+
+FrameResult renderFinalFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Final); }
+FrameResult renderGuidedFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Guided); }
+
+constexpr std::array<RenderMethod, 4> kMethods{{
+    {"final", "pass 1 + final gather", true, renderFinalFrame},
+    {"guided", "unbiased, link-guided", true, renderGuidedFrame},
+    {"firstpass", "pass 1 shown directly", true, renderFirstPassFrame},
+    {"path", "the reference path tracer", false, renderPathFrame},
+}};
+
+}  // namespace
+
+std::span<const RenderMethod> renderMethods() { return kMethods; }
+
+const RenderMethod* findRenderMethod(std::string_view name) {
+  for (const RenderMethod& method : kMethods)
+    if (method.name == name) return &method;
+  return nullptr;
+}
+
+std::string renderMethodNames() {
+  std::string names;
+  for (const RenderMethod& method : kMethods) names += (names.empty() ? "" : ", ") + std::string(method.name);
+  return names;
+}
+
+}  // namespace twopass

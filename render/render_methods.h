@@ -1,0 +1,50 @@
+// The methods by name: one table, so adding a method is adding one entry. Each entry renders
+// one frame from what the frames of a run share (pass 1 and the gather tables, made by the
+// first frame that needs them).
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "core/cancel.h"
+#include "pass1_hmcr/pass1_solution.h"
+#include "pass2_gather/gather_mixture.h"
+#include "render/render_request.h"
+#include "scene/render_scene.h"
+
+namespace twopass {
+
+// What the frames of one run share. The solution stays in place once made: the tables point
+// into it.
+struct SharedPasses {
+  std::optional<Pass1Solution> solution;
+  std::optional<GatherMixture> tables;
+};
+
+struct MethodContext {
+  const RenderScene& scene;
+  const FrameRequest& frame;
+  const RenderRequest& request;
+  SharedPasses& shared;
+  const CancelToken& cancel;
+  RenderObserver& observer;
+  size_t frameIndex = 0;
+  std::chrono::steady_clock::time_point start;  // the frame's start: its budget counts from here
+};
+
+struct RenderMethod {
+  std::string_view name;
+  std::string_view description;  // for --help
+  bool twoPass = false;          // reads pass 1 (and so takes its options)
+  FrameResult (*renderFrame)(MethodContext& context) = nullptr;
+};
+
+// In the order --help lists them; the first is the default.
+std::span<const RenderMethod> renderMethods();
+const RenderMethod* findRenderMethod(std::string_view name);  // nullptr if unknown
+std::string renderMethodNames();                             // "final, guided, firstpass, path"
+
+}  // namespace twopass

@@ -1,0 +1,74 @@
+// The method layer's vocabulary: what a caller (the command line, the benchmarks, batch work)
+// asks of a render, and what it gets back, frame by frame. Nothing here reads or writes files
+// of its own except a saved pass-1 solution named by the request.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "core/progress.h"
+#include "image/rendered_image.h"
+#include "pass1_hmcr/pass1_solution.h"
+#include "pass2_gather/pass2_settings.h"
+#include "scene/scene_description.h"
+
+namespace twopass {
+
+// Pass 1 as the user sets it; time budgets come from the request's budget.
+struct Pass1Request {
+  std::optional<uint64_t> particles;  // default: Pass1Settings' count, unless a time budget is given
+  std::optional<float> eps;
+  std::optional<float> minAreaFraction;
+};
+
+struct RenderRequest {
+  std::string method = "final";         // a name of renderMethods()
+  std::optional<int> samplesPerPixel;   // default: the method's (unlimited under a time budget)
+  double timeBudgetSeconds = 0;         // per frame; the first frame's covers pass 1 (0: none)
+  uint64_t seed = 1;
+  int maxDepth = 64;
+  bool smoothShading = true;            // the first-pass image, and what final's gather rays read
+  // Two-pass methods.
+  Pass1Request pass1;
+  std::filesystem::path pass1File;      // load this solution instead of computing pass 1
+  std::optional<double> pass1TimeShare;  // pass 1's share of a time budget (default: the method's)
+  int previewEvery = 0;                 // firstpass: a preview every K pass-1 iterations
+  // The gather's own options (alpha, short rays, stand-ins...); its camera-render fields
+  // (size, samples, time, depth, seed) are ignored: they come from the request and the frame.
+  Pass2Settings gather;
+};
+
+struct FrameRequest {
+  Camera camera;
+  int width = 0, height = 0;
+};
+
+struct FrameResult {
+  RenderedImage image;
+  std::string summary;  // one line for the user: samples, time, pass 1's size
+  bool interrupted = false;
+  int samplesPerPixel = 0;
+  double renderSeconds = 0;      // the image's own render, its tables included
+  double wallSeconds = 0;        // the whole frame, pass 1 included when this frame made it
+  Pass1Statistics pass1;         // of the solution the frame used (zero for the path tracer)
+  bool pass1Reused = false;      // made by an earlier frame, or loaded from a file
+};
+
+// What a caller sees of a run; every call comes from the calling thread except progress
+// callbacks, which may come from any thread.
+class RenderObserver {
+ public:
+  virtual ~RenderObserver() = default;
+  virtual void frameStarted(size_t /*frame*/, size_t /*frames*/) {}
+  // The progress sink of the current frame.
+  virtual ProgressCallback progress() { return {}; }
+  virtual void warning(const std::string& /*message*/) {}
+  // A rough image while pass 1 runs (RenderRequest::previewEvery).
+  virtual void preview(size_t /*frame*/, const RenderedImage& /*image*/) {}
+  virtual void frameFinished(size_t /*frame*/, FrameResult& /*result*/) {}
+};
+
+}  // namespace twopass
