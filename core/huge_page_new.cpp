@@ -2,12 +2,9 @@
 // `twopass` command and the benchmarks): allocations of 2 MB and more are aligned to 2 MB and
 // marked MADV_HUGEPAGE, so the kernel backs them with transparent huge pages.
 //
-// Why: Debian's default transparent_hugepage setting is "madvise" (huge pages only for memory
-// that asks), and on this project's 2-core VMs a page fault costs about 9 us. The 1M-triangle
-// country kitchen's scene, pass-1 solution (191 MB on disk) and gather tables are mostly large
-// vectors whose first touch faulted 4 KB at a time: `twopass render --pass1` took 350k faults
-// and 8.9 s before its first sample, `twopass pass1` 248k faults. Only the allocation functions
-// change; everything else (and every result) is the same.
+// Why: Debian's default transparent_hugepage setting is "madvise", and the large scenes'
+// vectors faulted 4 KB at a time on first touch. Only the allocation functions change; every
+// result is the same. Measured: bench/SPEED_ACCURACY.md, "operator new (core/huge_page_new.cpp)".
 #include <sys/mman.h>
 
 #include <cstdlib>

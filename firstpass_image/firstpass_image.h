@@ -20,8 +20,8 @@ namespace twopass {
 // maxDepth: mirror / glass bounces per camera path.
 struct FirstPassImageSettings : CameraRenderSettings {
   // 16 jittered samples (they also average the Fresnel choice at glass): the image has no
-  // noise of its own but edges do (measured: bench/SPEED_ACCURACY.md, "Tuning logs",
-  // FirstPassImageSettings::samplesPerPixel).
+  // noise of its own but edges do. Measured: bench/SPEED_ACCURACY.md,
+  // "FirstPassImageSettings::samplesPerPixel".
   FirstPassImageSettings() { maxDepth = 8; }
   bool smooth = true;  // corner interpolation instead of flat leaf values
 };

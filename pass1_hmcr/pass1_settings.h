@@ -18,11 +18,8 @@ struct Pass1Settings {
   // estimate (Pass1Statistics::relativeStandardError) is the area-weighted mean deviation of
   // each leaf's new iteration estimate from its running average, over the average, scaled by
   // sqrt(new / total particles): an error per element, not of the mean radiosity. It is
-  // optimistic: successive Jacobi iterations shoot from the previous estimate, so their
-  // errors are correlated and errors frozen in earlier (incremental phase, refinement) do
-  // not average out. Measured on the furnace (rho 0.5) against the true leaf error: 0.0129
-  // against 0.0305 at 400k particles, 0.0063 against 0.030 at 1.6M (tests/pass1/
-  // stopping_test.cpp). Use it as a relative knob (0.04: 81k particles there, 0.01: 661k).
+  // optimistic (correlated Jacobi iterations, errors frozen in earlier): a relative knob.
+  // Measured: bench/SPEED_ACCURACY.md, "Pass1Settings::convergence".
   double convergence = 0;
 
   // Refinement oracle, on (source, receiver) pairs as in hierarchical radiosity: from the
@@ -31,11 +28,8 @@ struct Pass1Settings {
   // F_est = A_src / (pi d^2 + A_src) times clamped cosines, B_src the source element's
   // (average) shot radiosity, Phi_max the total emitted power (luminance); also stop at the
   // minimum area. The receiver level is where the deposit goes, the source level is the
-  // link's source.
-  // Finer pays only in long renders (22 Dec, bench/SPEED_ACCURACY.md, "Pass 1's resolution"):
-  // kitchen, `final --time 1 / 4 / 16`, mean relative MSE of three seeds, 5e-4: 0.00493 /
-  // 0.00109 / 0.000541, 1e-4: 0.00640 / 0.00109 / 0.000485 (few particles, fine elements:
-  // noisier values at short budgets).
+  // link's source. Finer (1e-4) pays only in long renders: few particles, fine elements.
+  // Measured: bench/SPEED_ACCURACY.md, "Pass1Settings::eps".
   float eps = 5e-4f;
   float minAreaFraction = 1e-6f;  // of the total diffuse surface area
   uint64_t seed = 1;
@@ -50,16 +44,9 @@ struct Pass1Settings {
   // Incremental (progressive) steps until the unshot power is below this fraction of the
   // emitted power and of all the power diffuse surfaces have reflected so far, then regular
   // steps averaged by their sample weights. The second bound matters where most of the
-  // emitted power dies at once (scenes/stress/mirror-room: 99% in a black tube): there the
-  // first bounce alone left 0.64% of the emitted power unshot, about all of the room's
-  // reflected light, and regular steps averaged from that one-bounce start stayed 40% dark.
-  // Why 0.1% and not the literature's 1%: the incremental result counts in the regular
-  // average with all its particles, and each regular step makes up only one more bounce of
-  // what was left unshot, so that light stays missing. At 1% the kitchen's `final` indirect
-  // light came out 2.7% (red) to 1.6% (blue) below `guided`'s, and the closed furnace's mean
-  // -0.15% (rho 0.5) and -0.84% (rho 0.9); at 0.1% 1.2% to 1.1%, -0.02% and -0.08%, and the
-  // 1M-triangle country kitchen's pass 1 took about 0.5 s more (16 iterations instead of 10;
-  // each iteration's bookkeeping has since become cheaper, see active_sets.h).
+  // emitted power dies at once (scenes/stress/mirror-room). 0.1%, not the literature's 1%:
+  // light left unshot stays missing from the regular average, and at 1% `final` was dark.
+  // Measured: bench/SPEED_ACCURACY.md, "Pass1Settings::incrementalUnshotFraction".
   double incrementalUnshotFraction = 0.001;
   uint32_t maxIterations = 200;
 

@@ -347,11 +347,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   planarMirrors_.resize(h.patches().size());
   for (size_t p = 0; p < h.patches().size(); ++p) planarMirrors_[p] = isExactlyPlanarMirror(scene_, h.patches()[p]) ? 1 : 0;
   // A time-bounded run shoots at least one particle per patch per iteration unless told not to
-  // (timedIterationsCoverPatches: guided's pass 1, a sampling guide only, where on the
-  // 1M-triangle country kitchen the rule made the incremental phase alone 2.36M particles).
-  // The per-iteration bookkeeping no longer sweeps every patch (active_sets.h: about 15 ms an
-  // iteration there, 62 ms before), but a smaller count would change the results of
-  // time-bounded runs, so the rule stays the default.
+  // (timedIterationsCoverPatches: guided's pass 1, a sampling guide only); a smaller count would
+  // change the results of time-bounded runs, so the rule stays the default.
+  // Measured: bench/SPEED_ACCURACY.md, "Pass1Settings::timedIterationsCoverPatches".
   uint64_t perIteration = used.particlesPerIteration;
   if (perIteration == 0)
     perIteration = used.particles > 0                ? std::max<uint64_t>(10000, used.particles / 8)

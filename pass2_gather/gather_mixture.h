@@ -15,7 +15,7 @@
 // source S is then B_r(z) / Phi_r(S) (reflected radiosity over the source's reflected
 // power), so samples go to the lit parts of large sources rather than uniformly over them.
 // Measured on the kitchen: with uniform points, link sampling raised the per-sample error
-// over BSDF sampling alone; see pass2_settings.h for the current numbers.
+// over BSDF sampling alone. Current numbers: bench/SPEED_ACCURACY.md, "Pass2Settings::alpha".
 //
 // Which links count (decided here, see linkWeight):
 //  - links from punctual lights are left out: all their power is direct light, which

@@ -50,12 +50,9 @@ class GatherTracer {
   static constexpr int kRouletteStartDepth = 3;
   // Guided roulette: a path expected to add at least this share of the pixel always goes on;
   // below, it survives in proportion, never with less than kMinimumSurvival (which bounds
-  // the weight of light pass 1 did not see). Measured on the kitchen (160 x 90, 64 spp, one
-  // thread, relative MSE x CPU seconds, lower is better; the path tracer 0.33): window 0.1:
-  // 0.42, 0.3: 0.35, 0.5: 0.35, 1: 0.29, 3: 0.47; at window 1, minimum 0.02 / 0.05 / 0.2:
-  // 0.32 / 0.29 / 0.29. The survival is also never below the throughput roulette's:
-  // same efficiency with a 1M-particle pass 1 (0.0444 at 7.4 s against 0.0562 at 5.9 s), and
-  // with a 60k-particle pass 1 0.40 instead of 0.55 (0.0655 at 6.0 s against 0.106 at 5.2 s).
+  // the weight of light pass 1 did not see), nor below the throughput roulette's. Window 1 was
+  // the most efficient on the kitchen.
+  // Measured: bench/SPEED_ACCURACY.md, "GatherTracer::kRouletteWindow".
   static constexpr float kRouletteWindow = 1.0f;
   static constexpr float kMinimumSurvival = 0.1f;
 

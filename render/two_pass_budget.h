@@ -16,8 +16,8 @@ namespace twopass {
 // Pass 1 gets share x B and may run on to kIncrementalShare x B to finish its incremental
 // phase (an image with most of the light unshot is far too dark; one with fewer samples is
 // only noisier); pass 2 gets what is left, its tables included. Guided's pass 1 is only a
-// guide: a smaller share and smaller iterations. Measured: bench/SPEED_ACCURACY.md, "Tuning
-// logs", TwoPassBudget.
+// guide: a smaller share and smaller iterations. Measured: bench/SPEED_ACCURACY.md,
+// "TwoPassBudget".
 struct TwoPassBudget {
   static constexpr double kIncrementalShare = 0.75;
   static constexpr double kFinalShare = 0.25, kGuidedShare = 0.1;

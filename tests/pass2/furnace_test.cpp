@@ -38,7 +38,8 @@ TEST_P(Pass2Furnace, EveryPixelSeesEmissionOverOneMinusAlbedo) {
 // links of a leaf's chain sum to its irradiance, to rounding); a coarser link whose source
 // contains the region gives it the region's share of its reflected power, which ignores how
 // much of that coarse source the point sees: measured +2.65% here (5.132 for 5), hence 4%.
-// (The option does not pay on the kitchen either, see pass2_settings.h; it is off by default.)
+// (The option does not pay on the kitchen either: bench/SPEED_ACCURACY.md,
+// "Pass2Settings::linkStandInSolidAngle"; it is off by default.)
 TEST(Pass2FurnaceStandIn, LinksStandingInCountTheirLightOnce) {
   const float rho = 0.8f;
   const RenderScene scene(test::furnaceBox(rho, 1.0f));
