@@ -6,7 +6,7 @@
 #include "cli/progress_bar.h"
 #include "cli/render_setup.h"
 #include "core/error.h"
-#include "pass1_hmcr/solution_file.h"
+#include "pass1_solution/solution_file.h"
 #include "render/render_frames.h"
 #include "scene/render_scene.h"
 

@@ -1,1 +1,1 @@
-twopass_module(twopass_firstpass firstpass_image twopass_pass1 twopass_scene twopass_image)
+twopass_module(twopass_firstpass firstpass_image twopass_pass1_solution twopass_scene twopass_image)

@@ -12,7 +12,7 @@
 #include "core/cancel.h"
 #include "core/progress.h"
 #include "image/camera_render.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "scene/render_scene.h"
 
 namespace twopass {

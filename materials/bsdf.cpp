@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "materials/sampling.h"
+#include "core/sampling.h"
 
 namespace twopass {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <iterator>
 
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 
 namespace twopass {
 

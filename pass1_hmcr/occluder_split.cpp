@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/rng.h"
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
@@ -158,6 +158,26 @@ std::vector<uint8_t> computeClusterReceivers(const RenderScene& scene, const Ele
   }
   for (uint64_t r : clusterRays) *rays += r;
   return receives;
+}
+
+void computeLeakGuards(ElementHierarchy& hierarchy, const RenderScene& scene) {
+  // Front roots of diffuse patches, in parallel (each a pure function of the geometry).
+  const std::vector<Patch>& patches = hierarchy.patches();
+  std::vector<SurfaceElement>& elements = hierarchy.mutableElements();
+  std::vector<uint8_t> crossed(patches.size(), 0);
+  std::vector<uint64_t> rays(patches.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, patches.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t p = range.begin(); p < range.end(); ++p) {
+      if (!patches[p].diffuse) continue;
+      crossed[p] = elementCrossedByGeometry(scene, hierarchy, uint32_t(p), &rays[p]) ? 1 : 0;
+      elements[p].occluderState = crossed[p] ? kOccluderCrossed : kOccluderClear;
+    }
+  });
+  uint64_t guardRays = 0;
+  for (uint64_t r : rays) guardRays += r;
+  std::vector<uint8_t> receives;
+  if (!hierarchy.clusters().empty()) receives = computeClusterReceivers(scene, hierarchy, crossed, &guardRays);
+  hierarchy.setLeakGuards(std::move(receives), guardRays);
 }
 
 }  // namespace twopass

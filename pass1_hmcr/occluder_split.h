@@ -63,4 +63,8 @@ inline constexpr uint32_t kClusterPairsTested = 32;
 std::vector<uint8_t> computeClusterReceivers(const RenderScene& scene, const ElementHierarchy& hierarchy,
                                              const std::vector<uint8_t>& patchRootCrossed, uint64_t* rays);
 
+// The light-leak guards of a freshly built hierarchy: the occluder state of every diffuse
+// front root (elementCrossedByGeometry) and which clusters may receive.
+void computeLeakGuards(ElementHierarchy& hierarchy, const RenderScene& scene);
+
 }  // namespace twopass

@@ -5,9 +5,9 @@
 
 #include "core/rng.h"
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
+#include "core/sampling.h"
 #include "pass1_hmcr/occluder_split.h"
-#include "pass1_hmcr/specular_chain.h"
+#include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 

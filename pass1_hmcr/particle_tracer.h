@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/math.h"
-#include "pass1_hmcr/element_hierarchy.h"
-#include "pass1_hmcr/pass1_settings.h"
+#include "pass1_solution/element_hierarchy.h"
+#include "pass1_solution/pass1_settings.h"
 
 namespace twopass {
 

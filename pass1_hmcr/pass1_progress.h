@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <string>
 
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 
 namespace twopass {
 

@@ -12,7 +12,7 @@
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
-#include "pass1_hmcr/specular_chain.h"
+#include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -343,6 +343,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   if (used.particles == 0 && used.timeBudgetSeconds <= 0 && used.convergence <= 0) used.particles = 1'000'000;
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
+  computeLeakGuards(h, scene_);
   sol_.statistics.rays += h.leakGuardRays();
   planarMirrors_.resize(h.patches().size());
   for (size_t p = 0; p < h.patches().size(); ++p) planarMirrors_[p] = isExactlyPlanarMirror(scene_, h.patches()[p]) ? 1 : 0;

@@ -7,8 +7,8 @@
 
 #include "core/cancel.h"
 #include "core/progress.h"
-#include "pass1_hmcr/pass1_settings.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_settings.h"
+#include "pass1_solution/pass1_solution.h"
 
 namespace twopass {
 

@@ -14,8 +14,8 @@
 #include <numeric>
 
 #include "core/rng.h"
-#include "pass1_hmcr/pass1_solution.h"
-#include "pass1_hmcr/point_welder.h"
+#include "pass1_solution/pass1_solution.h"
+#include "pass1_solution/point_welder.h"
 
 namespace twopass {
 namespace {

@@ -1,4 +1,4 @@
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -10,7 +10,6 @@
 #include <numeric>
 
 #include "core/rng.h"
-#include "pass1_hmcr/occluder_split.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
@@ -116,23 +115,6 @@ void ElementHierarchy::build(const RenderScene& scene, bool useClusters) {
   patchCluster_.clear();
   clusterReceives_.clear();
   if (useClusters) buildClusters();
-  computeLeakGuards(scene);
-}
-
-void ElementHierarchy::computeLeakGuards(const RenderScene& scene) {
-  // Front roots of diffuse patches, in parallel (each a pure function of the geometry).
-  std::vector<uint8_t> crossed(patches_.size(), 0);
-  std::vector<uint64_t> rays(patches_.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, patches_.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t p = range.begin(); p < range.end(); ++p) {
-      if (!patches_[p].diffuse) continue;
-      crossed[p] = elementCrossedByGeometry(scene, *this, uint32_t(p), &rays[p]) ? 1 : 0;
-      elements_[p].occluderState = crossed[p] ? kOccluderCrossed : kOccluderClear;
-    }
-  });
-  leakGuardRays_ = 0;
-  for (uint64_t r : rays) leakGuardRays_ += r;
-  if (!clusters_.empty()) clusterReceives_ = computeClusterReceivers(scene, *this, crossed, &leakGuardRays_);
 }
 
 void ElementHierarchy::buildPatches(const RenderScene& scene) {
@@ -345,6 +327,11 @@ void ElementHierarchy::buildClusters() {
           cluster.area > 0 ? (a.area * a.albedoLuminance + b.area * b.albedoLuminance) / cluster.area : 0.0f;
     }
   }
+}
+
+void ElementHierarchy::setLeakGuards(std::vector<uint8_t> clusterReceives, uint64_t rays) {
+  clusterReceives_ = std::move(clusterReceives);
+  leakGuardRays_ = rays;
 }
 
 void ElementHierarchy::rebuildClusterMembership() {

@@ -78,10 +78,11 @@ class ElementHierarchy {
  public:
   ElementHierarchy() = default;
   // Builds patches (merging parallelogram pairs), their front root elements (element i is
-  // the front root of patch i), back roots of double-sided emitters and the clusters, and
-  // the light-leak guards: the occluder state of every front root and which clusters may
-  // receive (occluder_split.h).
+  // the front root of patch i), back roots of double-sided emitters and the clusters. The
+  // solver then sets the light-leak guards (pass1_hmcr/occluder_split.h).
   void build(const RenderScene& scene, bool useClusters);
+  // Which clusters may receive (empty: all), and the rays traced to find out.
+  void setLeakGuards(std::vector<uint8_t> clusterReceives, uint64_t rays);
 
   const std::vector<Patch>& patches() const { return patches_; }
   const std::vector<SurfaceElement>& elements() const { return elements_; }
@@ -93,7 +94,7 @@ class ElementHierarchy {
   // crosses (its irradiance would leak to members it cannot reach): deposits go further down.
   // True for every cluster of a hierarchy loaded from a file (never solved further).
   bool clusterMayReceive(uint32_t cluster) const { return clusterReceives_.empty() || clusterReceives_[cluster]; }
-  // Rays traced by build() for the light-leak guards.
+  // Rays traced for the light-leak guards.
   uint64_t leakGuardRays() const { return leakGuardRays_; }
   float totalDiffuseArea() const { return totalDiffuseArea_; }
 
@@ -140,7 +141,6 @@ class ElementHierarchy {
  private:
   void buildPatches(const RenderScene& scene);
   void buildClusters();
-  void computeLeakGuards(const RenderScene& scene);
 
   // Affine map from a triangle's barycentrics (b1, b2) to its patch parameters.
   struct TriangleUvMap {

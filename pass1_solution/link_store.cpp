@@ -1,4 +1,4 @@
-#include "pass1_hmcr/link_store.h"
+#include "pass1_solution/link_store.h"
 
 #include <algorithm>
 

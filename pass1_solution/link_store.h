@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/math.h"
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 
 namespace twopass {
 

@@ -1,4 +1,4 @@
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 
 
 #include <algorithm>

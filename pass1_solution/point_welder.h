@@ -9,7 +9,7 @@
 
 #include "core/math.h"
 #include "core/rng.h"
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 
 namespace twopass::welding {
 

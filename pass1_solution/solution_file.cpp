@@ -1,4 +1,4 @@
-#include "pass1_hmcr/solution_file.h"
+#include "pass1_solution/solution_file.h"
 
 #include <cstring>
 #include <fstream>

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 
 namespace twopass {
 

@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "core/math.h"
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 
 namespace twopass {
 

@@ -1,1 +1,1 @@
-twopass_module(twopass_pass2 pass2_gather twopass_pass1 twopass_scene twopass_image TBB::tbb)
+twopass_module(twopass_pass2 pass2_gather twopass_pass1_solution twopass_scene twopass_image TBB::tbb)

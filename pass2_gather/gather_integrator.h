@@ -8,7 +8,7 @@
 #include "core/cancel.h"
 #include "core/progress.h"
 #include "image/camera_render.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/render_scene.h"

@@ -48,7 +48,7 @@
 #include <vector>
 
 #include "core/math.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 
 namespace twopass {
 
@@ -187,7 +187,7 @@ class GatherMixture {
   bool inStandIn(const LinkStandIns& standIns, ElementId hitLeaf) const;
 
   // Irradiance (W/m^2, RGB) at a gathering point from its kLinkCaustic links: emitted light
-  // along mirror and glass chains that only gather rays find (pass1_hmcr/specular_chain.h).
+  // along mirror and glass chains that only gather rays find (pass1_solution/specular_chain.h).
   // Pass2Settings::causticStandIn adds it at the first gathering point instead of that light.
   Rgb causticIrradianceAt(const GatherSources& sources) const;
   // Luminance of pass 1's irradiance at an element (all light, direct and caustic included).

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
-#include "path_tracer/pixel_sampler.h"
+#include "core/sampling.h"
+#include "core/pixel_sampler.h"
 
 namespace twopass {
 

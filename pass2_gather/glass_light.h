@@ -29,7 +29,7 @@
 #include <cstdint>
 
 #include "core/math.h"
-#include "pass1_hmcr/specular_chain.h"
+#include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pass1_hmcr/specular_chain.h"
+#include "pass1_solution/specular_chain.h"
 
 namespace twopass {
 

@@ -1,8 +1,8 @@
 #include "path_tracer/path_tracer.h"
 
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
-#include "path_tracer/pixel_sampler.h"
+#include "core/sampling.h"
+#include "core/pixel_sampler.h"
 
 namespace twopass {
 

@@ -5,7 +5,7 @@
 #include <span>
 
 #include "core/cancel.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "render/render_request.h"
 #include "scene/render_scene.h"
 

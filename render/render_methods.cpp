@@ -5,7 +5,7 @@
 
 #include "firstpass_image/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
-#include "pass1_hmcr/solution_file.h"
+#include "pass1_solution/solution_file.h"
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
 #include "render/two_pass_budget.h"

@@ -10,7 +10,7 @@
 #include <string_view>
 
 #include "core/cancel.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/gather_mixture.h"
 #include "render/render_request.h"
 #include "scene/render_scene.h"

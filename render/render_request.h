@@ -11,7 +11,7 @@
 
 #include "core/progress.h"
 #include "image/rendered_image.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/pass2_settings.h"
 #include "scene/scene_description.h"
 

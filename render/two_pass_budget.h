@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "pass1_hmcr/pass1_settings.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_settings.h"
+#include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/pass2_settings.h"
 #include "render/render_request.h"
 

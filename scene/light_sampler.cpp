@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "materials/sampling.h"
+#include "core/sampling.h"
 #include "scene/spherical_triangle.h"
 
 namespace twopass {

@@ -19,9 +19,11 @@ twopass_test_suite(gltf twopass_gltf)
 twopass_test_suite(image twopass_image)
 twopass_test_suite(path_tracer twopass_path_tracer twopass_gltf)
 twopass_test_suite(pass1 twopass_pass1 twopass_firstpass twopass_gltf twopass_path_tracer)
+# The solution pass 2 reads (made by the solver for the tests).
+twopass_test_suite(pass1_solution twopass_pass1 twopass_gltf)
 # The first-pass image (pass 1 seen from a camera).
-twopass_test_suite(firstpass twopass_firstpass twopass_gltf)
-twopass_test_suite(pass2 twopass_pass2 twopass_firstpass twopass_path_tracer twopass_gltf)
+twopass_test_suite(firstpass twopass_firstpass twopass_pass1 twopass_gltf)
+twopass_test_suite(pass2 twopass_pass2 twopass_pass1 twopass_firstpass twopass_path_tracer twopass_gltf)
 # The scene library: every file of scenes/ loads, is lit and renders (scenes/manifest.json).
 twopass_test_suite(scenes twopass_path_tracer twopass_pass1 twopass_firstpass twopass_pass2 twopass_gltf)
 # Command-line tests run build/twopass as a user would (exit codes, messages, outputs).
@@ -33,3 +35,7 @@ endif()
 # Every glTF file of scenes/ passes the Khronos validator with zero errors.
 add_test(NAME scenes.khronos_validator COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/validate-scenes.sh)
 set_tests_properties(scenes.khronos_validator PROPERTIES LABELS scenes)
+
+# The one-way flow of the architecture: each folder includes only the folders below it.
+add_test(NAME architecture.include_direction COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(architecture.include_direction PROPERTIES LABELS architecture)

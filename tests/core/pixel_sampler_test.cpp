@@ -5,7 +5,7 @@
 #include <set>
 #include <vector>
 
-#include "path_tracer/pixel_sampler.h"
+#include "core/pixel_sampler.h"
 
 namespace twopass {
 namespace {

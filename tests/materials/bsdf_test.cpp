@@ -6,7 +6,7 @@
 
 #include "core/rng.h"
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
+#include "core/sampling.h"
 
 namespace twopass {
 namespace {

@@ -52,6 +52,7 @@ TEST(LightLeakGuards, AWallStandingOnAQuadCrossesItAndOnlyTheChildrenUnderIt) {
   const RenderScene scene(lightLeakScene());
   ElementHierarchy h;
   h.build(scene, true);
+  computeLeakGuards(h, scene);
   // The floor: the patch whose normal points up.
   uint32_t floor = kNoIndex;
   for (uint32_t p = 0; p < h.patches().size(); ++p)
@@ -88,6 +89,7 @@ TEST(LightLeakGuards, SomethingHoveringAboveAQuadDoesNotCrossIt) {
     const RenderScene scene(std::move(d));
     ElementHierarchy h;
     h.build(scene, false);
+    computeLeakGuards(h, scene);
     EXPECT_EQ(h.elements()[0].occluderState, gap > 0 ? kOccluderClear : kOccluderCrossed) << "gap " << gap;
   }
 }
@@ -96,6 +98,7 @@ TEST(LightLeakGuards, ClustersWhoseMembersCannotSeeEachOtherNeverReceive) {
   const RenderScene scene(lightLeakScene());
   ElementHierarchy h;
   h.build(scene, true);
+  computeLeakGuards(h, scene);
   const auto& order = h.clusterPatchOrder();
   ASSERT_FALSE(h.clusters().empty());
   for (uint32_t c = 0; c < h.clusters().size(); ++c) {

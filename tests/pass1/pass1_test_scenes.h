@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "pass1_hmcr/pass1_solution.h"
+#include "pass1_solution/pass1_solution.h"
 #include "pass1_hmcr/pass1_solver.h"
 #include "scene/render_scene.h"
 #include "scene/scene_builder.h"

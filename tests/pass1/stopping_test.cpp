@@ -11,7 +11,7 @@
 
 #include "core/cancel.h"
 #include "pass1_hmcr/pass1_solver.h"
-#include "pass1_hmcr/solution_file.h"
+#include "pass1_solution/solution_file.h"
 #include "pass1_test_scenes.h"
 #include "scene/scene_builder.h"
 

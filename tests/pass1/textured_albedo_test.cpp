@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "pass1_hmcr/element_hierarchy.h"
+#include "pass1_solution/element_hierarchy.h"
 #include "scene/render_scene.h"
 #include "scene/scene_builder.h"
 #include "scene/texture_lookup.h"

@@ -11,7 +11,7 @@
 
 #include "core/rng.h"
 #include "pass1_hmcr/pass1_solver.h"
-#include "pass1_test_scenes.h"
+#include "../pass1/pass1_test_scenes.h"
 
 namespace twopass {
 namespace {

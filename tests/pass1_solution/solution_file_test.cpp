@@ -8,8 +8,8 @@
 
 #include "core/error.h"
 #include "pass1_hmcr/pass1_solver.h"
-#include "pass1_hmcr/solution_file.h"
-#include "pass1_test_scenes.h"
+#include "pass1_solution/solution_file.h"
+#include "../pass1/pass1_test_scenes.h"
 
 namespace twopass {
 namespace {

@@ -1,4 +1,4 @@
-#include "pass1_hmcr/specular_chain.h"
+#include "pass1_solution/specular_chain.h"
 
 #include <gtest/gtest.h>
 

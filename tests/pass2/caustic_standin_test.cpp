@@ -1,4 +1,4 @@
-// Caustic stand-ins (Pass2Settings::causticStandIn, pass1_hmcr/specular_chain.h): emitted light
+// Caustic stand-ins (Pass2Settings::causticStandIn, pass1_solution/specular_chain.h): emitted light
 // along mirror and glass chains that next-event estimation cannot sample well comes, at
 // final's first gathering points where it is a minor part of the light, from pass 1's
 // kLinkCaustic links instead of from gather rays.
@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "pass1_hmcr/link_store.h"
+#include "pass1_solution/link_store.h"
 #include "pass2_test_util.h"
 #include "scene/gltf/gltf_loader.h"
 

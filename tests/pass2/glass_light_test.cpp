@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
+#include "core/sampling.h"
 #include "pass2_test_util.h"
 #include "scene/light_sampler.h"
 #include "scene/scene_builder.h"

@@ -7,7 +7,7 @@
 
 #include "core/rng.h"
 #include "materials/bsdf.h"
-#include "materials/sampling.h"
+#include "core/sampling.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/gather_tracer.h"
 #include "pass2_test_util.h"

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The one-way flow of the architecture (DEVELOPERS.md), checked on every #include "folder/...":
+# each source folder may include only the folders listed for it. Exit 1 naming each include
+# that breaks the flow. Run by ctest as architecture.include_direction.
+set -euo pipefail
+cd "${1:-$(dirname "$0")/..}"
+
+declare -A allowed=(
+  [core]="core"
+  [materials]="core materials"
+  [media]="core materials media"
+  [image]="core image"
+  [scene]="core materials media scene"
+  [pass1_solution]="core materials media scene pass1_solution"
+  [pass1_hmcr]="core materials media scene pass1_solution pass1_hmcr"
+  [firstpass_image]="core materials media scene image pass1_solution firstpass_image"
+  [pass2_gather]="core materials media scene image pass1_solution pass2_gather"
+  [path_tracer]="core materials media scene image path_tracer"
+  [render]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render"
+  [cli]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render cli"
+  [bench]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render"
+)
+
+violations=0
+for folder in "${!allowed[@]}"; do
+  [[ -d $folder ]] || continue
+  while IFS= read -r line; do
+    file=${line%%:*}
+    target=$(sed -E 's/.*#include "([a-z_0-9]+)\/.*/\1/' <<<"$line")
+    [[ -d $target ]] || continue  # a system header with a slash
+    if [[ " ${allowed[$folder]} " != *" $target "* ]]; then
+      echo "check-layers: $file includes $target/: $folder/ may include only ${allowed[$folder]}" >&2
+      violations=$((violations + 1))
+    fi
+  done < <(grep -rnE '^\s*#\s*include "[a-z_0-9]+/' "$folder" --include='*.h' --include='*.cpp' || true)
+done
+if ((violations)); then
+  echo "check-layers: $violations include(s) against the flow" >&2
+  exit 1
+fi
+echo "check-layers: every include follows the flow (${#allowed[@]} folders)"
