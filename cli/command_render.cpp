@@ -17,7 +17,6 @@
 namespace twopass::cli {
 namespace {
 
-constexpr int kDefaultWidth = 640;
 std::filesystem::path defaultScene() {
   return std::filesystem::path(TWOPASS_SCENES_DIR) / "kitchen" / "kitchen.gltf";
 }
@@ -30,8 +29,8 @@ void chooseResolution(const RenderOptions& options, const Camera& camera, int& w
     return;
   }
   const float aspect = camera.aspectRatio > 0 ? camera.aspectRatio : 4.0f / 3.0f;
-  width = kDefaultWidth;
-  height = std::max(1, int(std::lround(kDefaultWidth / aspect)));
+  width = kDefaultImageWidth;
+  height = std::max(1, int(std::lround(kDefaultImageWidth / aspect)));
 }
 
 // A bad view or OCIO config must fail before the render, not after it.

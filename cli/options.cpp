@@ -2,97 +2,421 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.h"
+#include "firstpass_image/firstpass_image.h"
+#include "pass1_solution/pass1_settings.h"
+#include "pass2_gather/pass2_settings.h"
+#include "path_tracer/path_tracer_settings.h"
+#include "render/two_pass_budget.h"
 
 namespace twopass::cli {
 namespace {
 
-// Walks the argument list; values of flags are taken with next().
-class ArgumentCursor {
- public:
-  explicit ArgumentCursor(const std::vector<std::string>& args) : args_(args) {}
-  bool done() const { return index_ >= args_.size(); }
-  const std::string& take() { return args_[index_++]; }
-  const std::string& value(const std::string& flag) {
-    if (done()) throw InputError("option " + flag + " needs a value");
-    return take();
-  }
+constexpr int kMaxImageSide = 65536;
 
- private:
-  const std::vector<std::string>& args_;
-  size_t index_ = 0;
-};
+// Shortest text that reads back as the same value, exponents without padding ("5e-4").
+template <typename Number>
+std::string formatNumber(Number value) {
+  std::array<char, 64> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text(buffer.data(), result.ptr);
+  const size_t e = text.find('e');  // to_chars writes "e+07", "e-04": two digits at least
+  if (e == std::string::npos) return text;
+  if (text[e + 1] == '+') text.erase(e + 1, 1);
+  const size_t firstDigit = text[e + 1] == '-' ? e + 2 : e + 1;
+  if (text[firstDigit] == '0') text.erase(firstDigit, 1);
+  return text;
+}
 
-template <typename Integer>
-Integer parseInteger(const std::string& flag, const std::string& text, Integer minimum, Integer maximum) {
-  Integer value{};
+// Large defaults grouped by thousands ("1,000,000"), as a reader counts them.
+std::string formatWhole(uint64_t value) {
+  std::string text = std::to_string(value);
+  for (size_t at = text.size(); value >= 10000 && at > 3; at -= 3) text.insert(at - 3, 1, ',');
+  return text;
+}
+
+// joined({"a", "b", "c"}, ", ", " or "): "a, b or c"
+std::string joined(const std::vector<std::string>& items, const std::string& separator,
+                   const std::string& lastSeparator = "") {
+  std::string text;
+  for (size_t k = 0; k < items.size(); ++k)
+    text += (k == 0 ? "" : k + 1 == items.size() && !lastSeparator.empty() ? lastSeparator : separator) + items[k];
+  return text;
+}
+
+// The methods (in the method table's order) that read any of `families`.
+std::vector<std::string> methodNames(MethodSet families) {
+  std::vector<std::string> names;
+  for (const RenderMethod& method : renderMethods())
+    if (method.options & families) names.emplace_back(method.name);
+  return names;
+}
+
+uint64_t parseWhole(const WholeRange& range, const std::string& flag, const std::string& text) {
+  uint64_t value = 0;
   const char* end = text.data() + text.size();
   auto [ptr, error] = std::from_chars(text.data(), end, value);
-  if (error != std::errc() || ptr != end || value < minimum || value > maximum) {
-    std::ostringstream message;
-    message << "option " << flag << ": expected a whole number from " << minimum << " to " << maximum
-            << ", got '" << text << "'";
-    throw InputError(message.str());
-  }
+  if (error != std::errc() || ptr != end || value < range.minimum || value > range.maximum)
+    throw InputError("option " + flag + ": expected a whole number from " + std::to_string(range.minimum) + " to " +
+                     std::to_string(range.maximum) + ", got '" + text + "'");
   return value;
 }
 
-double parseReal(const std::string& flag, const std::string& text, double minimum, double maximum) {
+// A value stored in a float (`single`) is checked as that float against its bounds as floats,
+// so that bounds like Pass2Settings::kMinAlpha are accepted when typed as they are shown.
+double parseReal(const RealRange& range, bool single, const std::string& flag, const std::string& text) {
   double value = 0;
   const char* end = text.data() + text.size();
   auto [ptr, error] = std::from_chars(text.data(), end, value);
-  if (error != std::errc() || ptr != end || !std::isfinite(value) || value < minimum || value > maximum) {
-    std::ostringstream message;
-    message << "option " << flag << ": expected a number from " << minimum << " to " << maximum << ", got '"
-            << text << "'";
-    throw InputError(message.str());
+  const auto stored = [single](double x) { return single ? double(float(x)) : x; };
+  if (error != std::errc() || ptr != end || !std::isfinite(value) || !(stored(value) >= stored(range.minimum)) ||
+      !(stored(value) <= stored(range.maximum))) {
+    const auto shown = [single](double x) { return single ? formatNumber(float(x)) : formatNumber(x); };
+    throw InputError("option " + flag + ": expected a number from " + shown(range.minimum) + " to " +
+                     shown(range.maximum) + ", got '" + text + "'");
   }
   return value;
 }
 
-// A two-way option value: true for `first`, false for `second`, an input error otherwise.
-bool parseChoice(const std::string& flag, const std::string& text, const char* first, const char* second) {
-  if (text != first && text != second)
-    throw InputError("option " + flag + ": expected " + first + " or " + second + ", got '" + text + "'");
-  return text == first;
+template <typename Options>
+size_t parseChoice(const OptionSpec<Options>& spec, const std::string& flag, const std::string& text) {
+  for (size_t k = 0; k < spec.choices.size(); ++k)
+    if (text == spec.choices[k]) return k;
+  throw InputError("option " + flag + ": expected " + joined(spec.choices, ", ", " or ") + ", got '" + text + "'");
 }
 
-void parseResolution(const std::string& text, int& width, int& height) {
+void parseResolution(const std::string& flag, const std::string& text, OptionValue& value) {
   const size_t x = text.find_first_of("xX");
-  if (x == std::string::npos) throw InputError("option --resolution: expected WxH (e.g. 640x480), got '" + text + "'");
-  width = parseInteger<int>("--resolution", text.substr(0, x), 1, 65536);
-  height = parseInteger<int>("--resolution", text.substr(x + 1), 1, 65536);
-  checkResolution(width, height);
+  if (x == std::string::npos) throw InputError("option " + flag + ": expected WxH (e.g. 640x480), got '" + text + "'");
+  value.width = int(parseWhole({1, kMaxImageSide}, flag, text.substr(0, x)));
+  value.height = int(parseWhole({1, kMaxImageSide}, flag, text.substr(x + 1)));
+  checkResolution(value.width, value.height);
 }
 
-// Pass-1 flags shared by `render` and `pass1`; false when `arg` is not one of them.
-bool parsePass1Flag(const std::string& arg, ArgumentCursor& cursor, Pass1Options& options) {
-  if (arg == "--particles") {
-    options.particles = parseInteger<uint64_t>(arg, cursor.value(arg), 1000, uint64_t(1) << 40);
-  } else if (arg == "--eps") {
-    options.eps = float(parseReal(arg, cursor.value(arg), 1e-9, 1.0));
-  } else if (arg == "--min-area") {
-    options.minAreaFraction = float(parseReal(arg, cursor.value(arg), 1e-12, 1.0));
-  } else {
-    return false;
+template <typename Options>
+OptionValue parseValue(const OptionSpec<Options>& spec, const std::string& flag, const std::string& text) {
+  OptionValue value{.text = text};
+  switch (spec.kind) {
+    case ValueKind::Whole: value.whole = parseWhole(spec.whole, flag, text); break;
+    case ValueKind::Real:
+    case ValueKind::Float: value.real = parseReal(spec.real, spec.kind == ValueKind::Float, flag, text); break;
+    case ValueKind::Choice: value.choice = parseChoice(spec, flag, text); break;
+    case ValueKind::Resolution: parseResolution(flag, text, value); break;
+    case ValueKind::Switch: case ValueKind::Text: case ValueKind::Path: case ValueKind::List: break;
   }
-  return true;
+  return value;
 }
 
-[[noreturn]] void unknownOption(const std::string& command, const std::string& arg) {
-  throw InputError("twopass " + command + ": unknown option '" + arg + "' (see twopass --help)");
+template <typename Options>
+struct ParsedArguments {
+  std::vector<std::string> positional;
+  std::vector<const OptionSpec<Options>*> given;  // in command-line order
+};
+
+// Applies every option of `table` found in `args`; the rest are positional unless they look
+// like a flag.
+template <typename Options>
+ParsedArguments<Options> parseArguments(const std::string& command, const OptionTable<Options>& table,
+                                        const std::vector<std::string>& args, Options& options) {
+  ParsedArguments<Options> parsed;
+  for (size_t k = 0; k < args.size(); ++k) {
+    const std::string& arg = args[k];
+    const auto spec = std::ranges::find_if(table, [&](const auto& s) { return std::ranges::count(s.names, arg) > 0; });
+    if (spec == table.end()) {
+      if (!arg.empty() && arg[0] == '-')
+        throw InputError("twopass " + command + ": unknown option '" + arg + "' (see twopass --help)");
+      parsed.positional.push_back(arg);
+      continue;
+    }
+    OptionValue value;
+    if (spec->kind != ValueKind::Switch) {
+      if (k + 1 == args.size()) throw InputError("option " + arg + " needs a value");
+      value = parseValue(*spec, arg, args[++k]);
+    }
+    spec->set(options, value);
+    parsed.given.push_back(&*spec);
+  }
+  return parsed;
+}
+
+// Stores an option's value in a field of its type: bool (a Switch given, or a Choice's first
+// word), number, text or path; into an optional, or added to a vector.
+template <typename Field>
+void store(Field& field, const OptionValue& value) {
+  if constexpr (std::is_same_v<Field, bool>) field = value.choice == 0;
+  else if constexpr (std::is_floating_point_v<Field>) field = Field(value.real);
+  else if constexpr (std::is_integral_v<Field>) field = Field(value.whole);
+  else field = Field(value.text);
+}
+template <typename Field>
+void store(std::optional<Field>& field, const OptionValue& value) { store(field.emplace(), value); }
+template <typename Field>
+void store(std::vector<Field>& field, const OptionValue& value) { store(field.emplace_back(), value); }
+
+template <typename Options, typename Field>
+std::function<void(Options&, const OptionValue&)> assign(Field Options::*field) {
+  return [field](Options& options, const OptionValue& value) { store(options.*field, value); };
+}
+
+// Options of `render` and `pass1` (and `info`: external files), the same for each.
+template <typename Options>
+OptionSpec<Options> externalFilesOption() {
+  return {.names = {"--allow-external-files"}, .help = "let buffer and image URIs leave the scene's folder",
+          .set = assign(&Options::allowExternalFiles)};
+}
+template <typename Options>
+struct RunOptions {
+  OptionSpec<Options> time, threads, seed, externalFiles, quiet;
+};
+template <typename Options>
+RunOptions<Options> runOptions() {
+  return {
+      .time = {.names = {"--time"}, .kind = ValueKind::Real, .valueName = "SECONDS", .real = {1e-3, 1e7},
+               .help = "wall-clock budget for the whole render (of each frame, with several cameras; the first "
+                       "frame's covers pass 1, which the others reuse)",
+               .set = assign(&Options::timeBudgetSeconds)},
+      .threads = {.names = {"--threads"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, 4096},
+                  .help = "worker threads (default: all cores)", .set = assign(&Options::threads)},
+      .seed = {.names = {"--seed"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {0, UINT64_MAX},
+               .defaultShown = std::to_string(Options{}.seed), .help = "random seed (default {default})",
+               .set = assign(&Options::seed)},
+      .externalFiles = externalFilesOption<Options>(),
+      .quiet = {.names = {"--quiet", "-q"}, .help = "no progress output", .set = assign(&Options::quiet)},
+  };
+}
+
+// What pass 1 computes: `twopass pass1`, and render's two-pass methods unless --pass1 loads it.
+template <typename Options>
+OptionTable<Options> passOneTuningOptions() {
+  const Pass1Settings defaults;
+  return {
+      {.names = {"--particles"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1000, uint64_t(1) << 40},
+       .defaultShown = formatWhole(defaults.particles), .methods = kTwoPassMethods, .tunesComputedPass1 = true,
+       .help = "pass-1 particle budget (default {default} unless --time is given)",
+       .set = [](Options& o, const OptionValue& v) { store(o.pass1.particles, v); }},
+      {.names = {"--eps"}, .kind = ValueKind::Float, .valueName = "E", .real = {1e-9, 1},
+       .defaultShown = formatNumber(defaults.eps), .methods = kTwoPassMethods, .tunesComputedPass1 = true,
+       .help = "refinement oracle threshold (default {default}; 1e-4 pays in long renders)",
+       .set = [](Options& o, const OptionValue& v) { store(o.pass1.eps, v); }},
+      {.names = {"--min-area"}, .kind = ValueKind::Float, .valueName = "F", .real = {1e-12, 1},
+       .defaultShown = formatNumber(defaults.minAreaFraction), .methods = kTwoPassMethods,
+       .tunesComputedPass1 = true, .help = "smallest element, as a fraction of the total area (default {default})",
+       .set = [](Options& o, const OptionValue& v) { store(o.pass1.minAreaFraction, v); }},
+  };
+}
+
+using RenderSpec = OptionSpec<RenderOptions>;
+
+RenderSpec onOffOption(const char* name, bool byDefault, MethodSet methods, std::optional<bool> RenderOptions::*field,
+                       const char* help) {
+  return {.names = {name}, .kind = ValueKind::Choice, .choices = {"on", "off"},
+          .defaultShown = byDefault ? "on" : "off", .methods = methods, .help = help, .set = assign(field)};
+}
+
+OptionTable<RenderOptions> makeRenderTable() {
+  using R = RenderOptions;
+  const RunOptions<R> run = runOptions<R>();
+  const Pass2Settings gather;
+  const std::string sppDefaults = "path " + std::to_string(PathTracerSettings{}.samplesPerPixel) + ", final/guided " +
+                                  std::to_string(gather.samplesPerPixel) + ", firstpass " +
+                                  std::to_string(FirstPassImageSettings{}.samplesPerPixel);
+  OptionTable<R> table = {
+      {.names = {"--method"}, .kind = ValueKind::Choice, .valueName = "NAME", .choices = methodNames(kAllMethods),
+       .defaultShown = R{}.method,
+       .help = "final (pass 1 + final gather), guided (unbiased, link-guided), firstpass (pass 1 shown directly) "
+               "or path (the reference path tracer); default {default}",
+       .set = assign(&R::method)},
+      {.names = {"--camera"}, .kind = ValueKind::List, .valueName = "NAME|INDEX|all",
+       .help = "camera of the file (default: the first; a file without one gets a camera framing the scene); "
+               "repeatable, or all: every camera, rendered in one run that builds the scene, pass 1 and the "
+               "gather tables once; then each -o path needs {camera}, which becomes the camera's name",
+       .set = assign(&R::cameras)},
+      {.names = {"--spp"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, 1 << 24},
+       .defaultShown = sppDefaults, .help = "samples per pixel (default: {default}; unlimited under --time)",
+       .set = assign(&R::samplesPerPixel)},
+      run.time,
+      run.threads,
+      {.names = {"--resolution"}, .kind = ValueKind::Resolution, .valueName = "WxH",
+       .defaultShown = std::to_string(kDefaultImageWidth),
+       .help = "image size (default: {default} wide, height from the camera aspect)",
+       .set = [](R& o, const OptionValue& v) { o.width = v.width; o.height = v.height; }},
+      run.seed,
+      {.names = {"--max-depth"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, 100000},
+       .defaultShown = std::to_string(R{}.maxDepth), .help = "maximum path length (default {default})",
+       .set = assign(&R::maxDepth)},
+      {.names = {"-o", "--output"}, .kind = ValueKind::List, .valueName = "PATH",
+       .help = "output image, .exr (linear, with layers) or .png; repeatable", .set = assign(&R::outputs)},
+      {.names = {"--view"}, .kind = ValueKind::Text, .valueName = "NAME",
+       .help = "OCIO view for PNG output (default: the config's default view)", .set = assign(&R::view)},
+      {.names = {"--exposure"}, .kind = ValueKind::Float, .valueName = "STOPS", .real = {-64, 64},
+       .help = "exposure applied before the view transform", .set = assign(&R::exposureStops)},
+      {.names = {"--ocio-config"}, .kind = ValueKind::Path, .valueName = "PATH",
+       .help = "OCIO config (default: $OCIO, else the shipped config)", .set = assign(&R::ocioConfig)},
+      run.externalFiles,
+      run.quiet,
+      // From here on the two-pass methods' options: usage() starts their section there.
+      {.names = {"--pass1"}, .kind = ValueKind::Path, .valueName = "FILE", .methods = kTwoPassMethods,
+       .help = "use a saved pass-1 solution instead of computing it (render only)", .set = assign(&R::pass1File)},
+  };
+  for (RenderSpec& spec : passOneTuningOptions<R>()) table.push_back(std::move(spec));
+  table.insert(table.end(), {
+      {.names = {"--shading"}, .kind = ValueKind::Choice, .choices = {"smooth", "flat"},
+       .defaultShown = R{}.smoothShading ? "smooth" : "flat", .methods = kTwoPassMethods,
+       .help = "first-pass image, and what final's gather rays read: corner interpolation or element values "
+               "(default {default})",
+       .set = assign(&R::smoothShading)},
+      {.names = {"--preview-every"}, .kind = ValueKind::Whole, .valueName = "K", .whole = {1, 1000000},
+       .methods = kMethodFirstPass, .tunesComputedPass1 = true,
+       .help = "rewrite the outputs every K pass-1 iterations, showing pass 1 while it runs",
+       .set = assign(&R::previewEvery)},
+      {.names = {"--alpha"}, .kind = ValueKind::Float, .valueName = "A", .real = {Pass2Settings::kMinAlpha, 1},
+       .defaultShown = formatNumber(gather.alpha), .methods = kGatherMethods,
+       .help = "BSDF share of the gather mixture (default {default})", .set = assign(&R::alpha)},
+      {.names = {"--short-ray"}, .kind = ValueKind::Float, .valueName = "F", .real = {0, 1e6},
+       .defaultShown = formatNumber(gather.shortRayFactor), .methods = kMethodFinal,
+       .help = "gather rays shorter than F element sizes continue the path (default {default}; 4 pays in renders "
+               "of thousands of samples per pixel)",
+       .set = assign(&R::shortRayFactor)},
+      onOffOption("--mirror-light", gather.mirrorLight, kGatherMethods, &R::mirrorLight,
+                  "next-event estimation through the planar mirrors the links name (default {default}, see "
+                  "pass2_gather/mirror_light.h)"),
+      onOffOption("--glass-light", gather.glassLight, kGatherMethods, &R::glassLight,
+                  "next-event estimation through glass, for light sample rays that glass blocks (default "
+                  "{default}, see pass2_gather/glass_light.h)"),
+      onOffOption("--roulette-cv", gather.rouletteControlVariate, kGatherMethods, &R::rouletteControl,
+                  "pass 1 as the control variate of the pass-1 roulette (default {default}, see "
+                  "pass2_gather/pass2_settings.h)"),
+      {.names = {"--link-standin"}, .kind = ValueKind::Float, .valueName = "SR", .real = {0, 4 * std::numbers::pi},
+       .defaultShown = formatNumber(gather.linkStandInSolidAngle), .methods = kMethodFinal,
+       .help = "link sources smaller than SR steradians stand in for their light without gather rays (0: off; "
+               "default {default}, see pass2_settings.h)",
+       .set = assign(&R::linkStandIn)},
+      onOffOption("--caustic-standin", gather.causticStandIn, kMethodFinal, &R::causticStandIn,
+                  "at the first gathering point, light through curved glass and steel or several mirrors comes "
+                  "from pass 1's caustic links instead of rare gather rays (default {default}, see "
+                  "pass1_solution/specular_chain.h)"),
+      {.names = {"--pass1-share"}, .kind = ValueKind::Real, .valueName = "S", .real = {0.01, 0.99},
+       .defaultShown = "final " + formatNumber(TwoPassBudget::kFinalShare) + ", guided " +
+                       formatNumber(TwoPassBudget::kGuidedShare),
+       .methods = kGatherMethods, .help = "under --time, pass 1's share of the budget (default {default})",
+       .set = assign(&R::pass1TimeShare)},
+  });
+  return table;
+}
+
+OptionTable<PassOneCommandOptions> makePassOneTable() {
+  using Options = PassOneCommandOptions;
+  const RunOptions<Options> run = runOptions<Options>();
+  OptionTable<Options> table = {
+      {.names = {"-o", "--output"}, .kind = ValueKind::Path, .valueName = "FILE", .help = "the solution file",
+       .set = assign(&Options::output)},
+      run.time, run.threads, run.seed, run.externalFiles, run.quiet,
+  };
+  for (auto& spec : passOneTuningOptions<Options>()) table.push_back(std::move(spec));
+  return table;
+}
+
+// What a render option needs of the method and of --pass1, from the table.
+void checkApplicability(const RenderOptions& options, const ParsedArguments<RenderOptions>& parsed) {
+  const MethodSet method = methodFromName(options.method);
+  const bool loadsPass1 =
+      std::ranges::any_of(parsed.given, [](const RenderSpec* spec) { return spec->names[0] == "--pass1"; });
+  for (const RenderSpec* spec : parsed.given) {
+    const std::string& flag = spec->names[0];
+    if (!(spec->methods & method))
+      throw InputError("option " + flag + " needs --method " + joined(methodNames(spec->methods), ", ", " or ") +
+                       ", not " + options.method);
+    if (spec->tunesComputedPass1 && loadsPass1)
+      throw InputError("option " + flag + " tunes the pass 1 that is computed: it does not apply with --pass1, "
+                       "which loads a saved solution");
+  }
+}
+
+// `usage()` lines: "  NAMES VALUE" padded to the help column, the help wrapped after it.
+constexpr size_t kHelpColumn = 30, kLineWidth = 108;
+
+void appendEntry(std::string& out, const std::string& head, const std::string& help) {
+  std::string line = "  " + head;
+  line.resize(std::max(line.size(), kHelpColumn - 1), ' ');  // each word comes with a space
+  std::istringstream words(help);
+  for (std::string word; words >> word; line += " " + word) {
+    if (line.size() >= kHelpColumn && line.size() + 1 + word.size() > kLineWidth) {
+      out += line + "\n";
+      line = std::string(kHelpColumn - 1, ' ');
+    }
+  }
+  out += line + "\n";
+}
+
+template <typename Options>
+std::string helpWithDefault(const OptionSpec<Options>& spec) {
+  std::string help = spec.help;
+  const size_t at = help.find("{default}");
+  return at == std::string::npos ? help : help.replace(at, 9, spec.defaultShown);
+}
+
+void appendRenderEntry(std::string& out, const RenderSpec& spec) {
+  std::string head = joined(spec.names, ", ");
+  if (spec.kind == ValueKind::Choice && spec.valueName.empty())
+    head.append(" ").append(joined(spec.choices, "|"));
+  else if (spec.kind != ValueKind::Switch)
+    head.append(" ").append(spec.valueName);
+  // Within the two-pass options, those of some methods only say which.
+  const bool someMethods = spec.methods != kAllMethods && spec.methods != kTwoPassMethods;
+  const std::string methods = someMethods ? joined(methodNames(spec.methods), "/") + ": " : "";
+  appendEntry(out, head, methods + helpWithDefault(spec));
+}
+
+// `text` " [--a --b]": the options of a command that usage() does not describe one by one.
+template <typename Options>
+std::string withFlagList(std::string text, const OptionTable<Options>& table, const std::string& skip = "") {
+  text += " [";
+  for (const auto& spec : table)
+    if (spec.names[0] != skip) text += spec.names[0] + " ";
+  text.back() = ']';
+  return text;
 }
 
 }  // namespace
 
+MethodSet methodFromName(const std::string& name) {
+  const RenderMethod* method = findRenderMethod(name);
+  return method ? method->options : 0;
+}
+
+const OptionTable<RenderOptions>& renderOptionTable() {
+  static const OptionTable<RenderOptions> table = makeRenderTable();
+  return table;
+}
+
+const OptionTable<PassOneCommandOptions>& passOneOptionTable() {
+  static const OptionTable<PassOneCommandOptions> table = makePassOneTable();
+  return table;
+}
+
+const OptionTable<InfoOptions>& infoOptionTable() {
+  static const OptionTable<InfoOptions> table = {externalFilesOption<InfoOptions>()};
+  return table;
+}
+
+const OptionTable<CompareOptions>& compareOptionTable() {
+  static const OptionTable<CompareOptions> table = {
+      {.names = {"--json"}, .help = "print the measures as JSON", .set = assign(&CompareOptions::json)}};
+  return table;
+}
+
 void checkResolution(int width, int height) {
-  if (width < 1 || height < 1 || width > 65536 || height > 65536)
-    throw InputError("resolution " + std::to_string(width) + "x" + std::to_string(height) +
-                     " is out of range (1 to 65536 a side)");
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
+    throw InputError("resolution " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (1 to " +
+                     std::to_string(kMaxImageSide) + " a side)");
   // Accumulation buffers, output layers and one encoded copy: ~160 bytes a pixel.
   constexpr double kBytesPerPixel = 160;
   const double needed = double(width) * double(height) * kBytesPerPixel;
@@ -107,221 +431,63 @@ void checkResolution(int width, int height) {
 
 RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
   RenderOptions options;
-  ArgumentCursor cursor(args);
-  while (!cursor.done()) {
-    const std::string arg = cursor.take();
-    if (arg == "--method") {
-      options.method = cursor.value(arg);
-      if (options.method != "path" && options.method != "firstpass" && options.method != "final" &&
-          options.method != "guided")
-        throw InputError("option --method: unknown method '" + options.method +
-                         "' (available: final, guided, firstpass, path)");
-    } else if (arg == "--camera") {
-      options.cameras.push_back(cursor.value(arg));
-    } else if (arg == "--spp") {
-      options.samplesPerPixel = parseInteger<int>(arg, cursor.value(arg), 1, 1 << 24);
-    } else if (arg == "--time") {
-      options.timeBudgetSeconds = parseReal(arg, cursor.value(arg), 1e-3, 1e7);
-    } else if (arg == "--threads") {
-      options.threads = parseInteger<int>(arg, cursor.value(arg), 1, 4096);
-    } else if (arg == "--resolution") {
-      parseResolution(cursor.value(arg), options.width, options.height);
-    } else if (arg == "--seed") {
-      options.seed = parseInteger<uint64_t>(arg, cursor.value(arg), 0, UINT64_MAX);
-    } else if (arg == "--max-depth") {
-      options.maxDepth = parseInteger<int>(arg, cursor.value(arg), 1, 100000);
-    } else if (arg == "-o" || arg == "--output") {
-      options.outputs.emplace_back(cursor.value(arg));
-    } else if (arg == "--view") {
-      options.view = cursor.value(arg);
-    } else if (arg == "--exposure") {
-      options.exposureStops = float(parseReal(arg, cursor.value(arg), -64, 64));
-    } else if (arg == "--ocio-config") {
-      options.ocioConfig = cursor.value(arg);
-    } else if (arg == "--allow-external-files") {
-      options.allowExternalFiles = true;
-    } else if (arg == "--quiet" || arg == "-q") {
-      options.quiet = true;
-    } else if (arg == "--pass1") {
-      options.pass1File = cursor.value(arg);
-    } else if (arg == "--shading") {
-      options.smoothShading = parseChoice(arg, cursor.value(arg), "smooth", "flat");
-    } else if (arg == "--preview-every") {
-      options.previewEvery = parseInteger<int>(arg, cursor.value(arg), 1, 1000000);
-    } else if (arg == "--alpha") {
-      options.alpha = float(parseReal(arg, cursor.value(arg), 1e-3, 1.0));
-    } else if (arg == "--link-standin") {
-      options.linkStandIn = float(parseReal(arg, cursor.value(arg), 0.0, 4.0 * 3.14159265358979));
-    } else if (arg == "--caustic-standin") {
-      options.causticStandIn = parseChoice(arg, cursor.value(arg), "on", "off");
-    } else if (arg == "--mirror-light") {
-      options.mirrorLight = parseChoice(arg, cursor.value(arg), "on", "off");
-    } else if (arg == "--glass-light") {
-      options.glassLight = parseChoice(arg, cursor.value(arg), "on", "off");
-    } else if (arg == "--roulette-cv") {
-      options.rouletteControl = parseChoice(arg, cursor.value(arg), "on", "off");
-    } else if (arg == "--short-ray") {
-      options.shortRayFactor = float(parseReal(arg, cursor.value(arg), 0.0, 1e6));
-    } else if (arg == "--pass1-share") {
-      options.pass1TimeShare = parseReal(arg, cursor.value(arg), 0.01, 0.99);
-    } else if (parsePass1Flag(arg, cursor, options.pass1)) {
-    } else if (!arg.empty() && arg[0] == '-') {
-      unknownOption("render", arg);
-    } else if (options.scene.empty()) {
-      options.scene = arg;
-    } else {
-      throw InputError("twopass render: more than one scene given ('" + options.scene.string() + "' and '" + arg + "')");
-    }
-  }
-  const bool twoPass = options.method != "path";
-  if (!twoPass && (!options.pass1File.empty() || options.previewEvery > 0 || options.pass1.particles ||
-                   options.pass1.eps || options.pass1.minAreaFraction))
-    throw InputError("options --pass1, --preview-every, --particles, --eps and --min-area need a two-pass method "
-                     "(--method final, guided or firstpass)");
-  if (options.previewEvery > 0 && options.method != "firstpass")
-    throw InputError("option --preview-every shows pass 1 while it runs: it needs --method firstpass");
-  if ((options.alpha || options.shortRayFactor || options.mirrorLight || options.glassLight ||
-       options.rouletteControl) &&
-      options.method != "final" && options.method != "guided")
-    throw InputError(
-        "options --alpha, --short-ray, --mirror-light, --glass-light and --roulette-cv need --method final or guided");
-  if (options.linkStandIn && options.method != "final") throw InputError("option --link-standin needs --method final");
-  if (options.causticStandIn && options.method != "final")
-    throw InputError("option --caustic-standin needs --method final");
-  if (!options.pass1File.empty() && (options.previewEvery > 0 || options.pass1.particles || options.pass1.eps ||
-                                     options.pass1.minAreaFraction))
-    throw InputError("option --pass1 loads a saved solution: --preview-every, --particles, --eps and --min-area "
-                     "do not apply");
+  const auto parsed = parseArguments("render", renderOptionTable(), args, options);
+  if (parsed.positional.size() > 1)
+    throw InputError("twopass render: more than one scene given ('" + parsed.positional[0] + "' and '" +
+                     parsed.positional[1] + "')");
+  if (!parsed.positional.empty()) options.scene = parsed.positional[0];
+  checkApplicability(options, parsed);
   return options;
 }
 
 PassOneCommandOptions parsePassOneOptions(const std::vector<std::string>& args) {
   PassOneCommandOptions options;
-  ArgumentCursor cursor(args);
-  while (!cursor.done()) {
-    const std::string arg = cursor.take();
-    if (arg == "-o" || arg == "--output") {
-      options.output = cursor.value(arg);
-    } else if (arg == "--time") {
-      options.timeBudgetSeconds = parseReal(arg, cursor.value(arg), 1e-3, 1e7);
-    } else if (arg == "--threads") {
-      options.threads = parseInteger<int>(arg, cursor.value(arg), 1, 4096);
-    } else if (arg == "--seed") {
-      options.seed = parseInteger<uint64_t>(arg, cursor.value(arg), 0, UINT64_MAX);
-    } else if (arg == "--allow-external-files") {
-      options.allowExternalFiles = true;
-    } else if (arg == "--quiet" || arg == "-q") {
-      options.quiet = true;
-    } else if (parsePass1Flag(arg, cursor, options.pass1)) {
-    } else if (!arg.empty() && arg[0] == '-') {
-      unknownOption("pass1", arg);
-    } else if (options.scene.empty()) {
-      options.scene = arg;
-    } else {
-      throw InputError("twopass pass1: more than one scene given");
-    }
-  }
-  if (options.scene.empty()) throw InputError("twopass pass1: no scene given (usage: twopass pass1 SCENE -o FILE)");
+  const auto parsed = parseArguments("pass1", passOneOptionTable(), args, options);
+  if (parsed.positional.size() > 1) throw InputError("twopass pass1: more than one scene given");
+  if (parsed.positional.empty()) throw InputError("twopass pass1: no scene given (usage: twopass pass1 SCENE -o FILE)");
+  options.scene = parsed.positional[0];
   if (options.output.empty()) throw InputError("twopass pass1: no output file given (-o FILE)");
   return options;
 }
 
 InfoOptions parseInfoOptions(const std::vector<std::string>& args) {
   InfoOptions options;
-  ArgumentCursor cursor(args);
-  while (!cursor.done()) {
-    const std::string arg = cursor.take();
-    if (arg == "--allow-external-files") {
-      options.allowExternalFiles = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      unknownOption("info", arg);
-    } else if (options.scene.empty()) {
-      options.scene = arg;
-    } else {
-      throw InputError("twopass info: more than one scene given");
-    }
-  }
-  if (options.scene.empty()) throw InputError("twopass info: no scene given (usage: twopass info SCENE)");
+  const auto parsed = parseArguments("info", infoOptionTable(), args, options);
+  if (parsed.positional.size() > 1) throw InputError("twopass info: more than one scene given");
+  if (parsed.positional.empty()) throw InputError("twopass info: no scene given (usage: twopass info SCENE)");
+  options.scene = parsed.positional[0];
   return options;
 }
 
 CompareOptions parseCompareOptions(const std::vector<std::string>& args) {
   CompareOptions options;
-  std::vector<std::string> positional;
-  for (const std::string& arg : args) {
-    if (arg == "--json") {
-      options.json = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      unknownOption("compare", arg);
-    } else {
-      positional.push_back(arg);
-    }
-  }
-  if (positional.size() != 2)
-    throw InputError("twopass compare: expected IMAGE and REFERENCE (usage: twopass compare IMAGE REFERENCE [--json])");
-  options.image = positional[0];
-  options.reference = positional[1];
+  const auto parsed = parseArguments("compare", compareOptionTable(), args, options);
+  if (parsed.positional.size() != 2)
+    throw InputError("twopass compare: expected IMAGE and REFERENCE (usage: " +
+                     withFlagList("twopass compare IMAGE REFERENCE", compareOptionTable()) + ")");
+  options.image = parsed.positional[0];
+  options.reference = parsed.positional[1];
   return options;
 }
 
 std::string usage() {
-  return R"(usage: twopass COMMAND [options]
-
-commands:
-  render [SCENE]              render a glTF scene (default: scenes/kitchen/kitchen.gltf)
-  pass1 SCENE -o FILE         compute pass 1 (radiosity) and save the view-independent solution
-  info SCENE                  triangles, materials, lights, cameras, bounds and warnings
-  compare IMAGE REFERENCE     RMSE, relative MSE, mean relative bias, worst pixel [--json]
-
-render options:
-  --method NAME               final (default: pass 1 + final gather), guided (unbiased, link-guided),
-                              firstpass (pass 1 shown directly) or path (the reference path tracer)
-  --camera NAME|INDEX|all     camera of the file (default: the first; a file without one gets a camera
-                              framing the scene); repeatable, or all: every camera, rendered in one run
-                              that builds the scene, pass 1 and the gather tables once; then each -o
-                              path needs {camera}, which becomes the camera's name
-  --spp N                     samples per pixel (default: path 64, final/guided 16, firstpass 16;
-                              unlimited under --time)
-  --time SECONDS              wall-clock budget for the whole render (of each frame, with several cameras;
-                              the first frame's covers pass 1, which the others reuse)
-  --threads N                 worker threads (default: all cores)
-  --resolution WxH            image size (default: 640 wide, height from the camera aspect)
-  --seed N                    random seed (default 1)
-  --max-depth N               maximum path length (default 64)
-  -o PATH                     output image, .exr (linear, with layers) or .png; repeatable
-  --view NAME                 OCIO view for PNG output (default: the config's default view)
-  --exposure STOPS            exposure applied before the view transform
-  --ocio-config PATH          OCIO config (default: $OCIO, else the shipped config)
-  --allow-external-files      let buffer and image URIs leave the scene's folder
-  --quiet                     no progress output
-
-two-pass options (render --method final|guided|firstpass, and pass1):
-  --pass1 FILE                use a saved pass-1 solution instead of computing it (render only)
-  --particles N               pass-1 particle budget (default 1,000,000 unless --time is given)
-  --eps E                     refinement oracle threshold (default 5e-4; 1e-4 pays in long renders)
-  --min-area F                smallest element, as a fraction of the total area (default 1e-6)
-  --shading smooth|flat       first-pass image, and what final's gather rays read: corner interpolation
-                              or element values (default smooth)
-  --preview-every K           first-pass image: rewrite the outputs every K pass-1 iterations
-  --alpha A                   final/guided: BSDF share of the gather mixture (default 0.7)
-  --short-ray F               final: gather rays shorter than F element sizes continue the path (default 2;
-                              4 pays in renders of thousands of samples per pixel)
-  --mirror-light on|off       final/guided: next-event estimation through the planar mirrors the links name
-                              (default on, see pass2_gather/mirror_light.h)
-  --glass-light on|off        final/guided: next-event estimation through glass, for light sample rays that
-                              glass blocks (default on, see pass2_gather/glass_light.h)
-  --roulette-cv on|off        final/guided: pass 1 as the control variate of the pass-1 roulette (default on,
-                              see pass2_gather/pass2_settings.h)
-  --link-standin SR           final: link sources smaller than SR steradians stand in for their light
-                              without gather rays (default 0: off, see pass2_settings.h)
-  --caustic-standin on|off    final: at the first gathering point, light through curved glass and steel
-                              or several mirrors comes from pass 1's caustic links instead of rare gather
-                              rays (default on, see pass1_hmcr/specular_chain.h)
-  --pass1-share S             final/guided under --time: pass 1's share of the budget (default final 0.25,
-                              guided 0.1)
-
-exit codes: 0 success, 1 bad input, 2 system error, 3 interrupted
-)";
+  std::string out = "usage: twopass COMMAND [options]\n\ncommands:\n";
+  appendEntry(out, "render [SCENE]", "render a glTF scene (default: scenes/kitchen/kitchen.gltf)");
+  appendEntry(out, "pass1 SCENE -o FILE",
+              withFlagList("compute pass 1 (radiosity) and save the view-independent solution", passOneOptionTable(),
+                           "-o"));
+  appendEntry(out, "info SCENE",
+              withFlagList("triangles, materials, lights, cameras, bounds and warnings", infoOptionTable()));
+  appendEntry(out, "compare IMAGE REFERENCE",
+              withFlagList("RMSE, relative MSE, mean relative bias, worst pixel", compareOptionTable()));
+  out += "\nrender options:\n";
+  const auto& table = renderOptionTable();
+  size_t k = 0;
+  for (; k < table.size() && table[k].methods == kAllMethods; ++k) appendRenderEntry(out, table[k]);
+  out += "\ntwo-pass options (render --method final|guided|firstpass, and pass1):\n";
+  for (; k < table.size(); ++k) appendRenderEntry(out, table[k]);
+  out += "\nexit codes: 0 success, 1 bad input, 2 system error, 3 interrupted\n";
+  return out;
 }
 
 }  // namespace twopass::cli

@@ -4,9 +4,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "render/render_methods.h"
 
 namespace twopass::cli {
 
@@ -83,5 +86,74 @@ CompareOptions parseCompareOptions(const std::vector<std::string>& args);
 void checkResolution(int width, int height);
 
 std::string usage();
+
+// The option tables: each option's names, value kind, range, default, methods and help are
+// written once, there; the parsers above, their checks and usage() are made from them.
+
+// The option families of render/render_methods.h: an option applies to the methods that
+// read its family (the method table says which).
+using MethodSet = uint8_t;
+inline constexpr MethodSet kMethodFinal = kFinalGatherOptions, kMethodFirstPass = kPreviewOptions;
+inline constexpr MethodSet kGatherMethods = kGatherOptions;
+inline constexpr MethodSet kTwoPassMethods = kPass1Options;
+inline constexpr MethodSet kAllMethods = kCommonOptions;
+MethodSet methodFromName(const std::string& name);  // the families it reads; 0 for no method
+
+// Without --resolution the image is this wide, its height from the camera's aspect ratio.
+inline constexpr int kDefaultImageWidth = 640;
+
+enum class ValueKind : uint8_t {
+  Switch,      // no value
+  Whole,       // a whole number in [whole.minimum, whole.maximum]
+  Real,        // a finite number in [real.minimum, real.maximum]
+  Float,       // as Real, stored in a float: the range is checked at float precision
+  Choice,      // one of `choices`
+  Text,        // any string
+  Path,        // a file or folder
+  List,        // a string; each use of the option adds one
+  Resolution,  // WxH
+};
+
+// What a setter receives: the text, and the member that the option's kind fills.
+struct OptionValue {
+  std::string text;  // empty for a Switch
+  uint64_t whole = 0;
+  double real = 0;    // Real and Float
+  size_t choice = 0;  // index into OptionSpec::choices; 0 for a Switch (a bool field reads true)
+  int width = 0, height = 0;
+};
+
+struct WholeRange {
+  uint64_t minimum = 0, maximum = 0;
+};
+struct RealRange {
+  double minimum = 0, maximum = 0;
+};
+
+// Members without a default carry `{}`, so that GCC's -Wmissing-field-initializers accepts
+// the tables' designated initializers leaving them out.
+template <typename Options>
+struct OptionSpec {
+  std::vector<std::string> names{};  // the first is the one usage() and the method checks name
+  ValueKind kind = ValueKind::Switch;
+  std::string valueName{};  // in usage(): N, FILE...; Choice: the choices joined by '|' when empty
+  WholeRange whole{};
+  RealRange real{};
+  std::vector<std::string> choices{};
+  // Shown in usage() in place of "{default}" in `help`; empty: none to show.
+  std::string defaultShown{};
+  MethodSet methods = kAllMethods;  // render: the methods it applies to (else refused)
+  bool tunesComputedPass1 = false;  // render: refused with --pass1, which loads a solution
+  std::string help{};
+  std::function<void(Options&, const OptionValue&)> set{};
+};
+
+template <typename Options>
+using OptionTable = std::vector<OptionSpec<Options>>;
+
+const OptionTable<RenderOptions>& renderOptionTable();
+const OptionTable<PassOneCommandOptions>& passOneOptionTable();
+const OptionTable<InfoOptions>& infoOptionTable();
+const OptionTable<CompareOptions>& compareOptionTable();
 
 }  // namespace twopass::cli

@@ -14,9 +14,9 @@ namespace {
 
 void validate(const Pass2Settings& s) {
   validateCameraRenderSettings(s, "pass 2");
-  if (!(s.alpha > 0.0f && s.alpha <= 1.0f))
-    throw InputError("pass 2: alpha (BSDF share of the gather) must be in (0, 1]: without BSDF sampling light "
-                     "that pass 1 missed would be lost");
+  if (!(s.alpha >= Pass2Settings::kMinAlpha && s.alpha <= 1.0f))
+    throw InputError("pass 2: alpha (BSDF share of the gather) must be in [" + std::to_string(Pass2Settings::kMinAlpha) +
+                     ", 1]: without BSDF sampling light that pass 1 missed would be lost");
   if (!(s.shortRayFactor >= 0.0f) || !std::isfinite(s.shortRayFactor))
     throw InputError("pass 2: the short-ray factor must be a non-negative number");
   if (!(s.causticStandInMaxShare >= 0.0f))

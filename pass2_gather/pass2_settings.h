@@ -24,6 +24,8 @@ struct Pass2Settings : CameraRenderSettings {
   // mirror room's final.
   // Measured: bench/SPEED_ACCURACY.md, "Pass2Settings::alpha".
   float alpha = 0.7f;
+  // Smallest alpha accepted (--alpha, pass 2): the BSDF share finds the light pass 1 missed.
+  static constexpr float kMinAlpha = 1e-3f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
   // continues the path instead of reading the element average (final mode only): near
   // contacts and in corners the element average is furthest from the value where the ray
@@ -64,7 +66,7 @@ struct Pass2Settings : CameraRenderSettings {
   // Measured: bench/SPEED_ACCURACY.md, "Pass2Settings::rouletteControlVariate".
   bool rouletteControlVariate = true;
   // Final mode: at the first gathering point, emitted light along mirror and glass chains
-  // that next-event estimation cannot sample well (pass1_hmcr/specular_chain.h: reflections
+  // that next-event estimation cannot sample well (pass1_solution/specular_chain.h: reflections
   // in curved glass and steel, several mirrors, refractions that curved glass bends, more
   // than SpecularChain::kMaxRefractions refractions) comes from pass 1's kLinkCaustic links,
   // and gather rays (and glass-light samples) that find it give it weight 0, so it is counted

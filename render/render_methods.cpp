@@ -160,10 +160,11 @@ FrameResult renderFinalFrame(MethodContext& c) { return renderGatherFrame(c, Gat
 FrameResult renderGuidedFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Guided); }
 
 constexpr std::array<RenderMethod, 4> kMethods{{
-    {"final", "pass 1 + final gather", true, renderFinalFrame},
-    {"guided", "unbiased, link-guided", true, renderGuidedFrame},
-    {"firstpass", "pass 1 shown directly", true, renderFirstPassFrame},
-    {"path", "the reference path tracer", false, renderPathFrame},
+    {"final", "pass 1 + final gather",
+     kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame},
+    {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame},
+    {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame},
+    {"path", "the reference path tracer", kCommonOptions, renderPathFrame},
 }};
 
 }  // namespace

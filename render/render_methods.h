@@ -35,10 +35,20 @@ struct MethodContext {
   std::chrono::steady_clock::time_point start;  // the frame's start: its budget counts from here
 };
 
+// The families of options a method reads: a caller accepts an option only with the methods
+// that read it.
+enum MethodOptions : uint8_t {
+  kCommonOptions = 1,       // size, samples, time, seed, depth, outputs
+  kPass1Options = 2,        // pass 1 computed or loaded (particles, eps, --pass1, shading)
+  kGatherOptions = 4,       // pass 2's gather (alpha, mirror and glass light, roulette, share)
+  kFinalGatherOptions = 8,  // final's reads of pass 1 (short rays, stand-ins)
+  kPreviewOptions = 16,     // images of pass 1 while it runs
+};
+
 struct RenderMethod {
   std::string_view name;
   std::string_view description;  // for --help
-  bool twoPass = false;          // reads pass 1 (and so takes its options)
+  uint8_t options = kCommonOptions;  // MethodOptions it reads
   FrameResult (*renderFrame)(MethodContext& context) = nullptr;
 };
 
