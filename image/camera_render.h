@@ -37,8 +37,9 @@ struct CameraRenderSettings {
 // budget or depth.
 void validateCameraRenderSettings(const CameraRenderSettings& settings, const std::string& who);
 
-// The most RGB layers a method writes besides the beauty.
-inline constexpr size_t kMaxFilmLayers = 4;
+// The most RGB layers a method writes besides the beauty (the gather's four, and a slot for
+// light scattered in media, "volume", which the media issues add).
+inline constexpr size_t kMaxFilmLayers = 5;
 
 // What one sample of one pixel returns to the film.
 struct FilmSample {

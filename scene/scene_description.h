@@ -9,6 +9,7 @@
 
 #include "core/math.h"
 #include "materials/material.h"
+#include "media/medium.h"
 
 namespace twopass {
 
@@ -79,6 +80,9 @@ struct SceneDescription {
   std::vector<Texture> textures;
   std::vector<Camera> cameras;
   std::vector<PunctualLight> lights;
+  // Participating media (media/medium.h): none yet in any loaded scene.
+  std::vector<HomogeneousMedium> media;
+  MediumIndex sceneMedium = kVacuum;  // the medium filling the scene outside every volume
   std::vector<std::string> warnings;  // each unsupported feature once, with its JSON path
   size_t degenerateTrianglesSkipped = 0;
 
