@@ -7,9 +7,11 @@
 // a PixelWorker that traces one sample of one pixel.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +53,20 @@ struct FilmSample {
   bool hitSomething = false;
   uint32_t rays = 0;  // rays traced
 };
+
+// A method's own sample (radiance, normal, depth, hitSomething, rays) as a film sample with
+// `layers` in the order of its FilmLayout.
+template <typename MethodSample>
+FilmSample toFilmSample(const MethodSample& own, std::initializer_list<Rgb> layers) {
+  FilmSample sample;
+  sample.radiance = own.radiance;
+  std::copy(layers.begin(), layers.end(), sample.layers.begin());
+  sample.normal = own.normal;
+  sample.depth = own.depth;
+  sample.hitSomething = own.hitSomething;
+  sample.rays = own.rays;
+  return sample;
+}
 
 // The layers of a method's image: "" (R, G, B, A), the averaged RGB layers, "N" (X, Y, Z),
 // "Z", then the optional first-sample layer (a value that must not be averaged, such as a

@@ -1,5 +1,6 @@
 #include "pass1_hmcr/pass1_progress.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace twopass {
@@ -20,6 +21,19 @@ std::string pass1IterationDetail(const Pass1Statistics& stats, bool incremental,
                 100.0 * stats.unshotFraction, humanCount(double(elements)).c_str(), humanCount(double(links)).c_str(),
                 double(bytes) / 1e6);
   return detail;
+}
+
+ProgressUpdate pass1ProgressUpdate(const Pass1Solution& solution, bool incremental) {
+  const Pass1Statistics& stats = solution.statistics;
+  const Pass1Settings& used = solution.settings;
+  ProgressUpdate update;
+  update.stage = "pass1";
+  double fraction = used.particles > 0 ? double(stats.particles) / double(used.particles) : 0;
+  if (used.timeBudgetSeconds > 0) fraction = std::max(fraction, stats.seconds / used.timeBudgetSeconds);
+  update.fraction = std::min(1.0, fraction);
+  update.detail = pass1IterationDetail(stats, incremental, solution.hierarchy.elements().size(), solution.links.size(),
+                                       solution.bytesUsed());
+  return update;
 }
 
 }  // namespace twopass

@@ -408,11 +408,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     if (used.particles > 0) count = std::min<uint64_t>(count, used.particles - stats.particles);
     if (count == 0) break;
 
-    IterationContext ctx;
-    ctx.scene = &scene_;
-    ctx.lights = &lights_;
-    ctx.hierarchy = &h;
-    ctx.settings = &used;
+    IterationContext ctx{.scene = &scene_, .lights = &lights_, .hierarchy = &h, .settings = &used};
     const std::vector<ShootingSource> sources =
         collectSources(iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
     if (sources.empty() || !(ctx.totalWeight > 0)) break;
@@ -479,16 +475,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     stats.linksMergedIntoParents = sol_.links.mergedIntoParents();
     stats.seconds = elapsed();
     lastIterationSeconds = stats.seconds - iterationStart;
-    if (progress) {
-      ProgressUpdate update;
-      update.stage = "pass1";
-      double fraction = used.particles > 0 ? double(stats.particles) / double(used.particles) : 0;
-      if (used.timeBudgetSeconds > 0) fraction = std::max(fraction, stats.seconds / used.timeBudgetSeconds);
-      update.fraction = std::min(1.0, fraction);
-      update.detail = pass1IterationDetail(stats, phase == Phase::Incremental, h.elements().size(), sol_.links.size(),
-                                           sol_.bytesUsed());
-      progress(update);
-    }
+    if (progress) progress(pass1ProgressUpdate(sol_, phase == Phase::Incremental));
     if (onIteration) {
       sol_.prepareQueries();  // the cluster sampling table follows the hierarchy
       onIteration(sol_, stats.iterations);

@@ -31,14 +31,7 @@ class GatherWorker final : public PixelWorker {
   explicit GatherWorker(const GatherTracer& tracer) : tracer_(tracer) {}
   FilmSample trace(int x, int y, uint32_t sampleIndex) const override {
     const GatherSample gather = tracer_.trace(x, y, sampleIndex);
-    FilmSample sample;
-    sample.radiance = gather.radiance;
-    sample.layers = {gather.direct, gather.indirect, gather.firstPass, gather.albedo};
-    sample.normal = gather.normal;
-    sample.depth = gather.depth;
-    sample.hitSomething = gather.hitSomething;
-    sample.rays = gather.rays;
-    return sample;
+    return toFilmSample(gather, {gather.direct, gather.indirect, gather.firstPass, gather.albedo});
   }
 
  private:

@@ -12,14 +12,7 @@ class PathWorker final : public PixelWorker {
   explicit PathWorker(const PathTracer& tracer) : tracer_(tracer) {}
   FilmSample trace(int x, int y, uint32_t sampleIndex) const override {
     const PathSample path = tracer_.trace(x, y, sampleIndex);
-    FilmSample sample;
-    sample.radiance = path.radiance;
-    sample.layers[0] = path.albedo;
-    sample.normal = path.normal;
-    sample.depth = path.depth;
-    sample.hitSomething = path.hitSomething;
-    sample.rays = path.rays;
-    return sample;
+    return toFilmSample(path, {path.albedo});
   }
 
  private:

@@ -49,14 +49,20 @@ std::string describePass1(const Pass1Solution& solution, Pass1Origin origin) {
                                               : " in " + std::to_string(s.seconds) + " s");
 }
 
-FirstPassImageSettings firstPassSettings(const MethodContext& c, int samplesPerPixel) {
-  FirstPassImageSettings settings;
+// The frame's size and the request's depth and seed; the sample count and time are each
+// method's to choose.
+void setFrame(CameraRenderSettings& settings, const MethodContext& c) {
   settings.width = c.frame.width;
   settings.height = c.frame.height;
-  settings.samplesPerPixel = samplesPerPixel;
   settings.maxDepth = c.request.maxDepth;
-  settings.smooth = c.request.smoothShading;
   settings.seed = c.request.seed;
+}
+
+FirstPassImageSettings firstPassSettings(const MethodContext& c, int samplesPerPixel) {
+  FirstPassImageSettings settings;
+  setFrame(settings, c);
+  settings.samplesPerPixel = samplesPerPixel;
+  settings.smooth = c.request.smoothShading;
   return settings;
 }
 
@@ -74,13 +80,10 @@ FrameResult frameResult(CameraRenderResult&& render, const MethodContext& c, std
 
 FrameResult renderPathFrame(MethodContext& c) {
   PathTracerSettings settings;
-  settings.width = c.frame.width;
-  settings.height = c.frame.height;
+  setFrame(settings, c);
   settings.timeBudgetSeconds = c.request.timeBudgetSeconds;
   // Under a time budget alone the sample count is open-ended.
   settings.samplesPerPixel = c.request.samplesPerPixel.value_or(c.request.timeBudgetSeconds > 0 ? 0 : settings.samplesPerPixel);
-  settings.maxDepth = c.request.maxDepth;
-  settings.seed = c.request.seed;
   CameraRenderResult render = renderPathTraced(c.scene, c.frame.camera, settings, c.cancel, c.observer.progress(), c.start);
   const std::string summary =
       std::to_string(render.samplesPerPixel) + " spp in " + std::to_string(render.seconds) + " s";
@@ -132,11 +135,8 @@ FrameResult renderGatherFrame(MethodContext& c, GatherMode mode) {
     return frameResult(std::move(render), c, describePass1(solution, origin));
   }
   Pass2Settings settings = c.request.gather;
-  settings.width = c.frame.width;
-  settings.height = c.frame.height;
+  setFrame(settings, c);
   settings.mode = mode;
-  settings.seed = c.request.seed;
-  settings.maxDepth = c.request.maxDepth;
   settings.smoothGather = c.request.smoothShading;
   const auto pass2Start = Clock::now();
   if (budget > 0) {

@@ -5,20 +5,15 @@
 set -euo pipefail
 cd "${1:-$(dirname "$0")/..}"
 
+# What each folder may include, from the bottom of the flow up.
+base="core materials media scene"
+passes="$base image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer"
 declare -A allowed=(
-  [core]="core"
-  [materials]="core materials"
-  [media]="core materials media"
-  [image]="core image"
-  [scene]="core materials media scene"
-  [pass1_solution]="core materials media scene pass1_solution"
-  [pass1_hmcr]="core materials media scene pass1_solution pass1_hmcr"
-  [firstpass_image]="core materials media scene image pass1_solution firstpass_image"
-  [pass2_gather]="core materials media scene image pass1_solution pass2_gather"
-  [path_tracer]="core materials media scene image path_tracer"
-  [render]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render"
-  [cli]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render cli"
-  [bench]="core materials media scene image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer render"
+  [core]="core" [materials]="core materials" [media]="core materials media" [image]="core image"
+  [scene]="$base" [pass1_solution]="$base pass1_solution" [pass1_hmcr]="$base pass1_solution pass1_hmcr"
+  [firstpass_image]="$base image pass1_solution firstpass_image"
+  [pass2_gather]="$base image pass1_solution pass2_gather" [path_tracer]="$base image path_tracer"
+  [render]="$passes render" [cli]="$passes render cli" [bench]="$passes render bench"
 )
 
 violations=0

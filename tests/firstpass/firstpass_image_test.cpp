@@ -8,30 +8,19 @@
 #include <set>
 
 #include "../pass1/pass1_test_scenes.h"
+#include "../path_tracer/test_scenes.h"
 #include "firstpass_image/firstpass_image.h"
 #include "pass1_hmcr/pass1_solver.h"
 
 namespace twopass {
 namespace {
 
-Camera insideTheBox() {
-  Camera camera;
-  camera.position = {0.5f, 0.5f, 0.9f};
-  camera.forward = {0, 0, -1};
-  camera.up = {0, 1, 0};
-  camera.yfov = 1.2f;
-  return camera;
-}
-
 TEST(FirstPassImage, FurnaceShowsRadiosityOverPiEverywhere) {
-  SceneDescription d;
-  addMaterial(d, pass1test::diffuse(Rgb(0.5f), Rgb(kInvPi)));
-  addBox(d, {0, 0, 0}, {1, 1, 1}, 0, true, "room");
-  RenderScene scene(std::move(d));
+  const RenderScene scene(test::furnaceBox(0.5f, kInvPi));
   Pass1Settings settings;
   settings.particles = 1'000'000;
   Pass1Solution s = solvePass1(scene, settings);
-  const Camera camera = insideTheBox();
+  const Camera camera = test::lookAt({0.5f, 0.5f, 0.9f}, {0, 0, -1}, {0, 1, 0}, 1.2f);
   for (bool smooth : {false, true}) {
     FirstPassImageSettings image;
     image.width = 48;
@@ -63,14 +52,7 @@ struct CornellFirstPass {
     return solvePass1(scene, settings);
   }();
   // The classic view from the open side (z < 0), looking in.
-  Camera camera = [] {
-    Camera c;
-    c.position = {0.278f, 0.273f, -0.8f};
-    c.forward = {0, 0, 1};
-    c.up = {0, 1, 0};
-    c.yfov = 0.686f;
-    return c;
-  }();
+  Camera camera = test::lookAt({0.278f, 0.273f, -0.8f}, {0, 0, 1}, {0, 1, 0}, 0.686f);
 };
 
 FirstPassImageSettings smallImage(int spp) {
