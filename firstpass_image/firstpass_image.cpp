@@ -35,6 +35,7 @@ class FirstPassWorker final : public PixelWorker {
     Rgb throughput{1.0f};
     Rgb albedoTint{1.0f};  // throughput without the eta^2 radiance compression, as the path tracer's
     for (int depth = 0;; ++depth) {
+      ++sample.rays;
       const std::optional<Hit> hit = scene_.intersect(ray);
       if (!hit) return sample;
       const SurfacePoint point = scene_.surfacePoint(ray, *hit);

@@ -6,11 +6,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <span>
 
 #include "core/error.h"
 #include "core/flush_to_zero.h"
-#include "image/sample_accumulator.h"
 
 namespace twopass {
 namespace {
@@ -20,47 +18,7 @@ using Clock = std::chrono::steady_clock;
 constexpr int kTileSize = 16;
 constexpr uint32_t kMaxPassSamples = 64;
 
-struct PixelTile {
-  int x0, y0, x1, y1;
-};
-
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-bool lightIsFinite(const FilmSample& sample, size_t lightLayers) {
-  if (!isFinite(sample.radiance)) return false;
-  for (size_t l = 0; l < lightLayers; ++l)
-    if (!isFinite(sample.layers[l])) return false;
-  return true;
-}
-
-// Samples [firstSample, endSample) of every pixel of a tile, summed in sample order so the
-// split into passes never changes a pixel.
-void renderTile(const PixelWorker& worker, const FilmLayout& layout, const PixelTile& tile, int width,
-                uint32_t firstSample, uint32_t endSample, SampleAccumulator& film, uint64_t& rays,
-                uint64_t& nonFinite) {
-  const std::span<const Rgb> noLayers;
-  for (int y = tile.y0; y < tile.y1; ++y)
-    for (int x = tile.x0; x < tile.x1; ++x) {
-      const size_t p = size_t(y) * size_t(width) + size_t(x);
-      for (uint32_t s = firstSample; s < endSample; ++s) {
-        FilmSample sample = worker.trace(x, y, s);
-        rays += sample.rays;
-        // One NaN would poison the pixel for good: drop the sample's light, but count it
-        // (reported in the metadata) so a numerical bug cannot hide.
-        if (!lightIsFinite(sample, layout.lightLayers)) {
-          sample.radiance = Rgb(0.0f);
-          for (size_t l = 0; l < layout.lightLayers; ++l) sample.layers[l] = Rgb(0.0f);
-          ++nonFinite;
-        }
-        const std::span<const Rgb> layers =
-            layout.averagedLayers.empty() ? noLayers
-                                          : std::span<const Rgb>(sample.layers.data(), layout.averagedLayers.size());
-        film.add(p, sample.radiance, layers, sample.normal, sample.hitSomething, sample.depth);
-        if (s == 0) film.setFirstSampleValue(p, sample.firstSampleLayer);
-      }
-      film.setSampleCount(p, endSample);
-    }
-}
 
 std::vector<PixelTile> tilesOf(int width, int height) {
   std::vector<PixelTile> tiles;
@@ -84,9 +42,9 @@ void validateCameraRenderSettings(const CameraRenderSettings& s, const std::stri
   if (s.maxDepth < 0) throw InputError(who + ": maximum depth must not be negative");
 }
 
-CameraRenderResult renderCameraImage(const CameraRenderSettings& settings, const FilmLayout& layout,
-                                     const PixelWorker& worker, const CameraRenderJob& job,
-                                     const CancelToken& cancel, const ProgressCallback& progress) {
+CameraRenderResult renderCameraTiles(const CameraRenderSettings& settings, const FilmLayout& layout,
+                                     const CameraRenderJob& job, const CancelToken& cancel,
+                                     const ProgressCallback& progress, const TileRenderer& renderTile) {
   if (layout.averagedLayers.size() > kMaxFilmLayers)
     throw InputError("camera render: more layers than a film sample holds");
   const auto loopStart = Clock::now();
@@ -116,7 +74,7 @@ CameraRenderResult renderCameraImage(const CameraRenderSettings& settings, const
           return;
         }
         uint64_t tileRays = 0, tileNonFinite = 0;
-        renderTile(worker, layout, tiles[t], settings.width, first, end, film, tileRays, tileNonFinite);
+        renderTile(tiles[t], first, end, film, tileRays, tileNonFinite);
         rays.fetch_add(tileRays, std::memory_order_relaxed);
         nonFinite.fetch_add(tileNonFinite, std::memory_order_relaxed);
         const size_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;

@@ -11,7 +11,9 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,7 @@
 #include "core/math.h"
 #include "core/progress.h"
 #include "image/rendered_image.h"
+#include "image/sample_accumulator.h"
 
 namespace twopass {
 
@@ -81,7 +84,7 @@ struct FilmLayout {
 
 // The per-thread worker of a method: stateless, shared by every thread, and a pure function
 // of (pixel, sample) and the seed it was made with, so images do not depend on the thread
-// count or on how samples are split into passes.
+// count or on how samples are split into passes. Methods derive final classes from it.
 class PixelWorker {
  public:
   virtual ~PixelWorker() = default;
@@ -109,11 +112,57 @@ struct CameraRenderJob {
   std::vector<std::pair<std::string, std::string>> metadata;
 };
 
-// Renders samples [0, spp) of every pixel with `worker`. Bit-identical for any thread count.
-// On cancellation (polled per tile) the partial image: every pixel divided by its own sample
-// count (pixels without samples are 0 with A = 0), with interrupted = true.
+struct PixelTile {
+  int x0, y0, x1, y1;
+};
+
+// Renders samples [firstSample, endSample) of every pixel of a tile into the film, adding the
+// rays traced and the non-finite samples dropped.
+using TileRenderer = std::function<void(const PixelTile& tile, uint32_t firstSample, uint32_t endSample,
+                                        SampleAccumulator& film, uint64_t& rays, uint64_t& nonFinite)>;
+
+// The loop itself: tiles and passes, budget, cancellation, progress, resolve and metadata.
+CameraRenderResult renderCameraTiles(const CameraRenderSettings& settings, const FilmLayout& layout,
+                                     const CameraRenderJob& job, const CancelToken& cancel,
+                                     const ProgressCallback& progress, const TileRenderer& renderTile);
+
+// Renders samples [0, spp) of every pixel with `worker` (a PixelWorker, best a final class:
+// its trace is then called directly, inlined into the per-sample loop). Bit-identical for any
+// thread count. On cancellation (polled per tile) the partial image: every pixel divided by
+// its own sample count (pixels without samples are 0 with A = 0), with interrupted = true.
+template <typename Worker>
 CameraRenderResult renderCameraImage(const CameraRenderSettings& settings, const FilmLayout& layout,
-                                     const PixelWorker& worker, const CameraRenderJob& job,
-                                     const CancelToken& cancel, const ProgressCallback& progress);
+                                     const Worker& worker, const CameraRenderJob& job, const CancelToken& cancel,
+                                     const ProgressCallback& progress) {
+  const size_t layers = layout.averagedLayers.size(), lightLayers = layout.lightLayers;
+  const int width = settings.width;
+  // Samples summed in sample order, so the split into passes never changes a pixel.
+  return renderCameraTiles(
+      settings, layout, job, cancel, progress,
+      [&worker, layers, lightLayers, width](const PixelTile& tile, uint32_t first, uint32_t end,
+                                            SampleAccumulator& film, uint64_t& rays, uint64_t& nonFinite) {
+        for (int y = tile.y0; y < tile.y1; ++y)
+          for (int x = tile.x0; x < tile.x1; ++x) {
+            const size_t p = size_t(y) * size_t(width) + size_t(x);
+            for (uint32_t s = first; s < end; ++s) {
+              FilmSample sample = worker.trace(x, y, s);
+              rays += sample.rays;
+              // One NaN would poison the pixel for good: drop the sample's light, but count it
+              // (reported in the metadata) so a numerical bug cannot hide.
+              bool finite = isFinite(sample.radiance);
+              for (size_t l = 0; l < lightLayers; ++l) finite = finite && isFinite(sample.layers[l]);
+              if (!finite) {
+                sample.radiance = Rgb(0.0f);
+                for (size_t l = 0; l < lightLayers; ++l) sample.layers[l] = Rgb(0.0f);
+                ++nonFinite;
+              }
+              film.add(p, sample.radiance, std::span<const Rgb>(sample.layers.data(), layers), sample.normal,
+                       sample.hitSomething, sample.depth);
+              if (s == 0) film.setFirstSampleValue(p, sample.firstSampleLayer);
+            }
+            film.setSampleCount(p, end);
+          }
+      });
+}
 
 }  // namespace twopass

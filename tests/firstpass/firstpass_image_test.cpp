@@ -111,6 +111,7 @@ TEST(FirstPassImage, ATimeBudgetAloneRendersWholePassesAndReportsProgress) {
   EXPECT_FALSE(result.interrupted);
   ASSERT_GE(result.samplesPerPixel, 2);  // (one sample per pixel would sample the pixel centre)
   EXPECT_GT(updates.load(), 0);
+  EXPECT_GE(result.raysTraced, uint64_t(40 * 30) * uint64_t(result.samplesPerPixel));  // a camera ray each
   EXPECT_FALSE(wrongStage.load());
   // The passes were 1, 1, 2, 4, ...: a time-bounded image equals one of that sample count.
   const RenderedImage fixed = renderFirstPassImage(box.scene, box.solution, box.camera, smallImage(result.samplesPerPixel));
