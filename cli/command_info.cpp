@@ -2,6 +2,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "core/error.h"
@@ -57,6 +59,44 @@ EmitterSummary summarizeEmitters(const SceneDescription& scene) {
   return summary;
 }
 
+// Each medium: coefficients, albedo, mean free path and the optical depth across its extent
+// (the diagonal of the bounding box of its material's triangles, or of the scene).
+void describeMedia(const SceneDescription& scene, std::ostream& out) {
+  out << "media: " << scene.media.size() << (scene.media.empty() ? "" : " (loaded, not rendered yet)") << "\n";
+  std::vector<Bounds3> extent(scene.media.size());
+  std::vector<std::string> owner(scene.media.size());
+  for (size_t i = 0; i < scene.materials.size(); ++i)
+    if (const uint32_t m = scene.materials[i].interiorMedium; m < scene.media.size())
+      owner[m] = scene.materials[i].name;
+  const TriangleGeometry& g = scene.geometry;
+  for (size_t t = 0; t < g.triangleCount(); ++t) {
+    const uint32_t m = scene.materials[g.materialIds[t]].interiorMedium;
+    if (m < scene.media.size())
+      for (int k = 0; k < 3; ++k) extent[m].extend(g.positions[g.indices[3 * t + size_t(k)]]);
+  }
+  if (scene.sceneMedium < scene.media.size()) extent[scene.sceneMedium] = scene.bounds();
+  for (size_t i = 0; i < scene.media.size(); ++i) {
+    const HomogeneousMedium& m = scene.media[i];
+    const Rgb sigmaT = m.sigmaT();
+    Rgb albedo, meanFreePath;
+    for (int c = 0; c < 3; ++c) {
+      albedo[c] = sigmaT[c] > 0 ? m.sigmaS[c] / sigmaT[c] : 0.0f;
+      meanFreePath[c] = sigmaT[c] > 0 ? 1.0f / sigmaT[c] : kInfinity;
+    }
+    out << "  [" << i << "] " << m.name << ": "
+        << (i == scene.sceneMedium ? "fills the scene" : "inside material '" + owner[i] + "'") << "\n";
+    out << "      sigma_a " << formatVec(m.sigmaA) << " 1/m, sigma_s " << formatVec(m.sigmaS) << " 1/m, g " << m.g
+        << "\n      albedo " << formatVec(albedo) << ", mean free path " << formatVec(meanFreePath) << " m\n";
+    if (extent[i].empty()) {
+      out << "      no triangles use it\n";
+      continue;
+    }
+    const float length = twopass::length(extent[i].diagonal());
+    out << "      optical depth " << formatVec(sigmaT * length) << " across " << length << " m (the diagonal of the "
+        << (i == scene.sceneMedium ? "scene's" : "material's triangles'") << " bounding box)\n";
+  }
+}
+
 }  // namespace
 
 int runInfo(const InfoOptions& options) {
@@ -82,6 +122,7 @@ int runInfo(const InfoOptions& options) {
     if (m.isEmissive()) out << ", emits " << formatVec(m.emission) << " W/(m^2 sr)" << (m.doubleSided ? " both sides" : "");
     out << "\n";
   }
+  describeMedia(scene, out);
   out << "textures: " << scene.textures.size() << "\n";
   for (const Texture& t : scene.textures) out << "  " << t.name << " " << t.width << "x" << t.height << "\n";
 

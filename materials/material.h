@@ -22,6 +22,10 @@ struct Material {
   float ior = 1.5f;           // dielectric index of refraction (outside is 1)
   // Emitters emit from the front face only (CCW winding) unless double-sided.
   bool doubleSided = false;
+  // The medium inside closed meshes of this material: an index into SceneDescription::media,
+  // 0xFFFFFFFF for none (= kVacuum of media/medium.h, which materials/ may not include:
+  // scripts/check-layers.sh).
+  uint32_t interiorMedium = 0xFFFFFFFFu;
 
   bool isEmissive() const { return !isBlack(emission); }
   bool isSpecular() const { return kind != MaterialKind::Diffuse; }

@@ -1,5 +1,6 @@
 // Orchestration: read and pre-check the file, let tinygltf parse it (with our file-system
-// and image callbacks), then convert materials, geometry, cameras and lights.
+// and image callbacks), then convert materials (with their media), geometry, cameras, lights
+// and the scene's medium, and check the meshes that bound media.
 #include "scene/gltf/gltf_loader.h"
 
 #include <new>
@@ -9,6 +10,7 @@
 #include "scene/gltf/gltf_geometry.h"
 #include "scene/gltf/gltf_images.h"
 #include "scene/gltf/gltf_materials.h"
+#include "scene/gltf/gltf_media.h"
 #include "scene/gltf/gltf_source.h"
 #include "scene/gltf/gltf_validate.h"
 
@@ -69,6 +71,8 @@ SceneDescription loadGltfScene(const std::filesystem::path& file, const GltfLoad
                                                                ? " (all " + std::to_string(scene.degenerateTrianglesSkipped) +
                                                                      " are degenerate)"
                                                                : ""));
+  convertSceneMedium(ctx, model, src.json, scene);
+  checkMediumVolumes(ctx, model, scene);
   if (scene.cameras.empty()) {
     scene.cameras.push_back(autoCamera(scene.bounds()));
     ctx.warnings.add("no perspective camera in the file: added camera \"auto\" framing the scene bounds", "");

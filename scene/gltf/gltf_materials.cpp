@@ -4,6 +4,7 @@
 #include <map>
 
 #include "scene/gltf/gltf_images.h"
+#include "scene/gltf/gltf_media.h"
 
 namespace twopass::gltf_detail {
 namespace {
@@ -88,6 +89,7 @@ class MaterialConverter {
       }
     }
     checkSpecular(ext, path);
+    convertMaterialMedium(ctx_, ext, path, out, scene_);
     return out;
   }
 

@@ -11,9 +11,10 @@ const char* const kTopLevelArrays[] = {"accessors", "animations", "buffers", "bu
                                        "images",    "materials",  "meshes",  "nodes",       "samplers",
                                        "scenes",    "skins",      "textures"};
 
-const std::set<std::string> kSupportedExtensions = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
-                                                    "KHR_materials_transmission", "KHR_materials_ior",
-                                                    "KHR_materials_specular"};
+const std::set<std::string> kSupportedExtensions = {
+    "KHR_lights_punctual",  "KHR_materials_emissive_strength", "KHR_materials_transmission",
+    "KHR_materials_ior",    "KHR_materials_specular",          "KHR_materials_volume",
+    "KHR_materials_volume_scatter", "TWOPASS_materials_medium", "TWOPASS_scene_medium"};
 
 std::string describe(const json& v) {
   std::string s = v.dump();
@@ -284,11 +285,16 @@ std::string escapePointer(const std::string& key) {
 bool supportedAt(const std::string& objectPath, const std::string& ext) {
   if (ext == "KHR_lights_punctual")
     return objectPath.empty() || (objectPath.rfind("/nodes/", 0) == 0 && objectPath.find('/', 7) == std::string::npos);
+  if (ext == "TWOPASS_scene_medium")
+    return objectPath.rfind("/scenes/", 0) == 0 && objectPath.find('/', 8) == std::string::npos;
   const bool isMaterial =
       objectPath.rfind("/materials/", 0) == 0 && objectPath.find('/', 11) == std::string::npos;
-  // KHR_materials_specular is judged by the material conversion (it depends on its values).
+  // KHR_materials_specular is judged by the material conversion (it depends on its values),
+  // and so are media on materials that are not glass (gltf_media.cpp).
   return isMaterial && (ext == "KHR_materials_emissive_strength" || ext == "KHR_materials_transmission" ||
-                        ext == "KHR_materials_ior" || ext == "KHR_materials_specular");
+                        ext == "KHR_materials_ior" || ext == "KHR_materials_specular" ||
+                        ext == "KHR_materials_volume" || ext == "KHR_materials_volume_scatter" ||
+                        ext == "TWOPASS_materials_medium");
 }
 
 }  // namespace

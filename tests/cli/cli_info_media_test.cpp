@@ -1,0 +1,69 @@
+// `twopass info` on a scene with media: each medium's coefficients, albedo, mean free path
+// and optical depth across its bounds; an open volume is refused with exit code 1.
+#include <gtest/gtest.h>
+
+#include "cli_runner.h"
+#include "tests/gltf/gltf_test_util.h"
+
+namespace twopass::test {
+namespace {
+
+using gltf_test::GltfBuilder;
+using gltf_test::json;
+using gltf_test::Packing;
+
+// A 1 m cube of a volume-only material (sigma_t (2, 2, 3) 1/m) on a floor triangle, in air
+// (sigma_s 0.1 1/m): both bounding boxes are the unit cube, diagonal sqrt(3) m.
+void writeFogBox(const std::filesystem::path& dir, bool open) {
+  GltfBuilder b;
+  b.addNode({{"mesh", b.addTriangleMesh()}});
+  const std::vector<float> corners = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1};
+  std::vector<uint16_t> triangles = {0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5, 0, 1, 5, 0, 5, 4,
+                                     2, 6, 7, 2, 7, 3, 0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6};
+  if (open) triangles.resize(triangles.size() - 3);
+  const int material = b.addMaterial(
+      {{"name", "fog-box"},
+       {"pbrMetallicRoughness", {{"metallicFactor", 0}, {"roughnessFactor", 0}}},
+       {"extensions",
+        {{"KHR_materials_transmission", {{"transmissionFactor", 1}}},
+         {"KHR_materials_ior", {{"ior", 1.0}}},
+         {"TWOPASS_materials_medium", {{"sigmaA", {1, 2, 3}}, {"sigmaS", {1, 0, 0}}, {"g", 0.5}}}}}});
+  const int mesh = b.addMesh({{"POSITION", b.addVec3(corners)}}, b.addIndices(triangles), material);
+  b.doc["meshes"][size_t(mesh)]["name"] = "box";
+  b.addNode({{"mesh", mesh}});
+  b.doc["scenes"][0]["extensions"]["TWOPASS_scene_medium"] = {{"sigmaS", {0.1, 0.1, 0.1}}};
+  b.write(dir, "fog", Packing::Embedded);
+}
+
+TEST(CliInfo, ListsEachMedium) {
+  const auto dir = freshTestDir("info-media");
+  writeFogBox(dir, false);
+  const CommandResult r = runTwopass("info fog.gltf", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* line : {
+           "media: 2 (loaded, not rendered yet)",
+           "  [0] fog-box: inside material 'fog-box'",
+           "      sigma_a (1, 2, 3) 1/m, sigma_s (1, 0, 0) 1/m, g 0.5",
+           "      albedo (0.5, 0, 0), mean free path (0.5, 0.5, 0.3333) m",
+           "      optical depth (3.464, 3.464, 5.196) across 1.73205 m (the diagonal of the material's triangles' "
+           "bounding box)",
+           "  [1] scene: fills the scene",
+           "      albedo (1, 1, 1), mean free path (10, 10, 10) m",
+           "      optical depth (0.1732, 0.1732, 0.1732) across 1.73205 m (the diagonal of the scene's bounding box)",
+           "participating media are loaded but not rendered yet",
+       })
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+}
+
+TEST(CliInfo, OpenVolumeIsBadInput) {
+  const auto dir = freshTestDir("info-media-open");
+  writeFogBox(dir, true);
+  const CommandResult r = runTwopass("info fog.gltf", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("fog.gltf: /meshes/1 (\"box\"): the volume of material 'fog-box' is not closed: 3 open edges"),
+            std::string::npos)
+      << r.err;
+}
+
+}  // namespace
+}  // namespace twopass::test
