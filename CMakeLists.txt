@@ -55,6 +55,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(materials)
+add_subdirectory(media)
 add_subdirectory(scene)
 add_subdirectory(image)
 add_subdirectory(path_tracer)

@@ -14,6 +14,7 @@ endfunction()
 
 twopass_test_suite(core twopass_core)
 twopass_test_suite(materials twopass_materials)
+twopass_test_suite(media twopass_media)
 twopass_test_suite(scene twopass_scene)
 twopass_test_suite(gltf twopass_gltf)
 twopass_test_suite(image twopass_image)

@@ -1,0 +1,1 @@
+twopass_module(twopass_media media)
