@@ -126,43 +126,85 @@ CameraRenderResult renderCameraTiles(const CameraRenderSettings& settings, const
                                      const CameraRenderJob& job, const CancelToken& cancel,
                                      const ProgressCallback& progress, const TileRenderer& renderTile);
 
+namespace camera_render_detail {
+
+// Samples [first, end) of pixel p with kLayers averaged layers: the additions of
+// SampleAccumulator::add, in sample order, on the pixel's sums held in locals while its
+// samples run, so the split into passes never changes a pixel.
+template <size_t kLayers, typename Worker>
+void renderPixel(const Worker& worker, int x, int y, size_t p, uint32_t first, uint32_t end, size_t lightLayers,
+                 SampleAccumulator& film, uint64_t& rays, uint64_t& nonFinite) {
+  constexpr size_t kSums = 3 * (kLayers + 2);  // beauty, the layers, the normal
+  double* slot = film.sumsOf(p);
+  std::array<double, kSums> sums;
+  std::copy_n(slot, kSums, sums.begin());
+  double depth = film.depthSumOf(p);
+  uint32_t hits = film.depthCountOf(p);
+  for (uint32_t s = first; s < end; ++s) {
+    FilmSample sample = worker.trace(x, y, s);
+    rays += sample.rays;
+    // One NaN would poison the pixel for good: drop the sample's light, but count it
+    // (reported in the metadata) so a numerical bug cannot hide.
+    bool finite = isFinite(sample.radiance);
+    for (size_t l = 0; l < lightLayers; ++l) finite = finite && isFinite(sample.layers[l]);
+    if (!finite) {
+      sample.radiance = Rgb(0.0f);
+      for (size_t l = 0; l < lightLayers; ++l) sample.layers[l] = Rgb(0.0f);
+      ++nonFinite;
+    }
+    for (int c = 0; c < 3; ++c) {
+      sums[size_t(c)] += sample.radiance[c];
+      for (size_t l = 0; l < kLayers; ++l) sums[3 * (l + 1) + size_t(c)] += sample.layers[l][c];
+      sums[3 * (kLayers + 1) + size_t(c)] += sample.normal[c];
+    }
+    if (sample.hitSomething) {
+      depth += sample.depth;
+      ++hits;
+    }
+    if (s == 0) film.setFirstSampleValue(p, sample.firstSampleLayer);
+  }
+  std::copy_n(sums.begin(), kSums, slot);
+  film.depthSumOf(p) = depth;
+  film.depthCountOf(p) = hits;
+  film.setSampleCount(p, end);
+}
+
+template <size_t kLayers, typename Worker>
+TileRenderer tileRenderer(const Worker& worker, size_t lightLayers, int width) {
+  return [&worker, lightLayers, width](const PixelTile& tile, uint32_t first, uint32_t end, SampleAccumulator& film,
+                                       uint64_t& rays, uint64_t& nonFinite) {
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x)
+        renderPixel<kLayers>(worker, x, y, size_t(y) * size_t(width) + size_t(x), first, end, lightLayers, film,
+                             rays, nonFinite);
+  };
+}
+
+}  // namespace camera_render_detail
+
 // Renders samples [0, spp) of every pixel with `worker` (a PixelWorker, best a final class:
-// its trace is then called directly, inlined into the per-sample loop). Bit-identical for any
-// thread count. On cancellation (polled per tile) the partial image: every pixel divided by
-// its own sample count (pixels without samples are 0 with A = 0), with interrupted = true.
+// its trace is then called directly, inlined into the per-sample loop, which is compiled for
+// the layout's number of layers). Bit-identical for any thread count. On cancellation
+// (polled per tile) the partial image: every pixel divided by its own sample count (pixels
+// without samples are 0 with A = 0), with interrupted = true.
 template <typename Worker>
 CameraRenderResult renderCameraImage(const CameraRenderSettings& settings, const FilmLayout& layout,
                                      const Worker& worker, const CameraRenderJob& job, const CancelToken& cancel,
                                      const ProgressCallback& progress) {
-  const size_t layers = layout.averagedLayers.size(), lightLayers = layout.lightLayers;
-  const int width = settings.width;
-  // Samples summed in sample order, so the split into passes never changes a pixel.
-  return renderCameraTiles(
-      settings, layout, job, cancel, progress,
-      [&worker, layers, lightLayers, width](const PixelTile& tile, uint32_t first, uint32_t end,
-                                            SampleAccumulator& film, uint64_t& rays, uint64_t& nonFinite) {
-        for (int y = tile.y0; y < tile.y1; ++y)
-          for (int x = tile.x0; x < tile.x1; ++x) {
-            const size_t p = size_t(y) * size_t(width) + size_t(x);
-            for (uint32_t s = first; s < end; ++s) {
-              FilmSample sample = worker.trace(x, y, s);
-              rays += sample.rays;
-              // One NaN would poison the pixel for good: drop the sample's light, but count it
-              // (reported in the metadata) so a numerical bug cannot hide.
-              bool finite = isFinite(sample.radiance);
-              for (size_t l = 0; l < lightLayers; ++l) finite = finite && isFinite(sample.layers[l]);
-              if (!finite) {
-                sample.radiance = Rgb(0.0f);
-                for (size_t l = 0; l < lightLayers; ++l) sample.layers[l] = Rgb(0.0f);
-                ++nonFinite;
-              }
-              film.add(p, sample.radiance, std::span<const Rgb>(sample.layers.data(), layers), sample.normal,
-                       sample.hitSomething, sample.depth);
-              if (s == 0) film.setFirstSampleValue(p, sample.firstSampleLayer);
-            }
-            film.setSampleCount(p, end);
-          }
-      });
+  using namespace camera_render_detail;
+  const size_t light = layout.lightLayers;
+  const int w = settings.width;
+  TileRenderer renderTile;
+  switch (layout.averagedLayers.size()) {
+    case 0: renderTile = tileRenderer<0>(worker, light, w); break;
+    case 1: renderTile = tileRenderer<1>(worker, light, w); break;
+    case 2: renderTile = tileRenderer<2>(worker, light, w); break;
+    case 3: renderTile = tileRenderer<3>(worker, light, w); break;
+    case 4: renderTile = tileRenderer<4>(worker, light, w); break;
+    case 5: renderTile = tileRenderer<5>(worker, light, w); break;
+    default: break;  // renderCameraTiles refuses the layout
+  }
+  return renderCameraTiles(settings, layout, job, cancel, progress, renderTile);
 }
 
 }  // namespace twopass

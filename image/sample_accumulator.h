@@ -47,6 +47,13 @@ class SampleAccumulator {
       depthSamples_[pixel] += 1;
     }
   }
+  // One pixel's sums in place, for a loop that adds a run of its samples itself (the same
+  // additions, in the same order, as add()): beauty, the named layers, the normal; the depth
+  // sum and count over the samples that hit.
+  size_t sumsPerPixel() const { return stride_; }
+  double* sumsOf(size_t pixel) { return &sums_[stride_ * pixel]; }
+  double& depthSumOf(size_t pixel) { return depth_[pixel]; }
+  uint32_t& depthCountOf(size_t pixel) { return depthSamples_[pixel]; }
   void setFirstSampleValue(size_t pixel, Rgb value) {
     if (!firstSample_.empty()) firstSample_[pixel] = value;
   }
