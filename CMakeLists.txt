@@ -13,6 +13,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 option(TWOPASS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TWOPASS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The second suite of `scripts/test.sh --sanitize`, in build-sanitize/.
+option(TWOPASS_SANITIZE "Build with AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer" OFF)
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
@@ -39,6 +41,22 @@ find_package(Threads REQUIRED)
 
 add_library(twopass_warnings INTERFACE)
 target_compile_options(twopass_warnings INTERFACE -Wall -Wextra)
+# Every project target links twopass_warnings (through twopass_core), so the sanitizers reach
+# all of them. A finding ends the process: -fno-sanitize-recover makes UBSan fatal, and
+# core/sanitizer_options.cpp, compiled into every executable, sets the runtime options
+# (halt on error, leaks, stack traces, a distinct exit code) for ctest, for the `twopass`
+# the CLI tests spawn and for a run by hand alike.
+if(TWOPASS_SANITIZE)
+  # GCC's "undefined" leaves out float-cast-overflow: a NaN or huge float made an integer (a
+  # pixel, a bin, an index) is undefined behaviour too.
+  set(sanitize_flags -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                     -fno-sanitize-recover=undefined,float-cast-overflow)
+  # GCC warns more falsely under the sanitizers (its manual says so): in std::regex here.
+  target_compile_options(twopass_warnings INTERFACE ${sanitize_flags} -Wno-maybe-uninitialized)
+  target_link_options(twopass_warnings INTERFACE ${sanitize_flags})
+  target_sources(twopass_warnings INTERFACE
+    $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${PROJECT_SOURCE_DIR}/core/sanitizer_options.cpp>)
+endif()
 
 # twopass_module(NAME DIR DEPS...): a library from the .cpp files of one folder (header-only
 # while the folder has none), so each folder owns its sources without editing this file.
