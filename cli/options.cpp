@@ -52,6 +52,14 @@ std::string joined(const std::vector<std::string>& items, const std::string& sep
   return text;
 }
 
+// "final (pass 1 + final gather), ... or path (...)", from the method table.
+std::string methodDescriptions() {
+  std::vector<std::string> items;
+  for (const RenderMethod& method : renderMethods())
+    items.push_back(std::string(method.name) + " (" + std::string(method.description) + ")");
+  return joined(items, ", ", " or ");
+}
+
 // The methods (in the method table's order) that read any of `families`.
 std::vector<std::string> methodNames(MethodSet families) {
   std::vector<std::string> names;
@@ -231,8 +239,7 @@ OptionTable<RenderOptions> makeRenderTable() {
   OptionTable<R> table = {
       {.names = {"--method"}, .kind = ValueKind::Choice, .valueName = "NAME", .choices = methodNames(kAllMethods),
        .defaultShown = R{}.method,
-       .help = "final (pass 1 + final gather), guided (unbiased, link-guided), firstpass (pass 1 shown directly) "
-               "or path (the reference path tracer); default {default}",
+       .help = methodDescriptions() + "; default {default}",
        .set = assign(&R::method)},
       {.names = {"--camera"}, .kind = ValueKind::List, .valueName = "NAME|INDEX|all",
        .help = "camera of the file (default: the first; a file without one gets a camera framing the scene); "
