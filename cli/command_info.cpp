@@ -62,7 +62,7 @@ EmitterSummary summarizeEmitters(const SceneDescription& scene) {
 // Each medium: coefficients, albedo, mean free path and the optical depth across its extent
 // (the diagonal of the bounding box of its material's triangles, or of the scene).
 void describeMedia(const SceneDescription& scene, std::ostream& out) {
-  out << "media: " << scene.media.size() << (scene.media.empty() ? "" : " (loaded, not rendered yet)") << "\n";
+  out << "media: " << scene.media.size() << (scene.media.empty() ? "" : " (rendered by --method path; the other methods treat them as vacuum)") << "\n";
   std::vector<Bounds3> extent(scene.media.size());
   std::vector<std::string> owner(scene.media.size());
   for (size_t i = 0; i < scene.materials.size(); ++i)

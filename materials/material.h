@@ -29,6 +29,9 @@ struct Material {
 
   bool isEmissive() const { return !isBlack(emission); }
   bool isSpecular() const { return kind != MaterialKind::Diffuse; }
+  // Glass of index 1: light passes straight through (tinted by baseColor), so a path or a
+  // shadow ray crosses it as if it were not there. The invisible boundary of a medium.
+  bool isIndexMatchedBoundary() const { return kind == MaterialKind::Dielectric && ior == 1.0f; }
 };
 
 }  // namespace twopass

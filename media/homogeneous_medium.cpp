@@ -42,24 +42,34 @@ Vec3 sampleHenyeyGreenstein(Vec3 wo, float g, Vec2 u, float* pdf) {
 
 Rgb HomogeneousMediumModel::transmittance(float distance) const { return exponential(medium_.sigmaT(), distance); }
 
-FreeFlight HomogeneousMediumModel::sampleFreeFlight(float tMax, float uDistance, float uChannel) const {
+FreeFlight HomogeneousMediumModel::sampleFreeFlight(float tMax, float uDistance, int heroChannel) const {
   const Rgb sigmaT = medium_.sigmaT();
-  const int channel = std::min(2, int(uChannel * 3.0f));
-  const float sigma = sigmaT[channel];
+  const float sigma = sigmaT[heroChannel];
   FreeFlight flight;
   const float t = sigma > 0.0f ? -std::log1p(-uDistance) / sigma : kInfinity;
   if (t < tMax) {
     const Rgb tr = exponential(sigmaT, t);
-    const float density = (sigmaT.x * tr.x + sigmaT.y * tr.y + sigmaT.z * tr.z) / 3.0f;
+    const Rgb density = sigmaT * tr;
+    const float hero = density[heroChannel];
     flight.distance = t;
     flight.scattered = true;
-    flight.weight = density > 0.0f ? tr * medium_.sigmaS / density : Rgb(0.0f);
+    if (hero > 0.0f) {
+      flight.weight = tr * medium_.sigmaS / hero;
+      flight.pdfRatio = density / hero;
+    } else {  // underflow far beyond every mean free path
+      flight.weight = Rgb(0.0f);
+    }
     return flight;
   }
   const Rgb tr = exponential(sigmaT, tMax);
-  const float noEvent = (tr.x + tr.y + tr.z) / 3.0f;
+  const float hero = tr[heroChannel];
   flight.distance = tMax;
-  flight.weight = noEvent > 0.0f ? tr / noEvent : Rgb(0.0f);
+  if (hero > 0.0f) {
+    flight.weight = tr / hero;
+    flight.pdfRatio = tr / hero;
+  } else {
+    flight.weight = Rgb(0.0f);
+  }
   return flight;
 }
 

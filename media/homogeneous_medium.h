@@ -1,7 +1,7 @@
 // The Medium of a homogeneous HomogeneousMedium (media/medium.h): Beer-Lambert
-// transmittance, free flights sampled with one-sample MIS over the RGB channels (a channel
-// chosen uniformly, the density the mean of the three: unbiased in every channel of a
-// coloured medium, REFERENCES.md media section), and the Henyey-Greenstein phase function.
+// transmittance, free flights drawn from one channel's density with the densities of all
+// three reported for MIS over the channels (unbiased in every channel of a coloured medium,
+// REFERENCES.md media section), and the Henyey-Greenstein phase function.
 #pragma once
 
 #include "media/medium.h"
@@ -18,10 +18,9 @@ class HomogeneousMediumModel final : public Medium {
  public:
   explicit HomogeneousMediumModel(const HomogeneousMedium& medium) : medium_(medium) {}
 
-  // A channel k chosen by uChannel, t = -ln(1 - uDistance) / sigma_t[k]. A scattering event
-  // before tMax has weight T(t) sigma_s / p(t), p(t) the mean over channels of
-  // sigma_t[c] T_c(t); none has weight T(tMax) / P, P the mean of T_c(tMax).
-  FreeFlight sampleFreeFlight(float tMax, float uDistance, float uChannel) const override;
+  // t = -ln(1 - uDistance) / sigma_t[hero]: an event before tMax has f = T(t) sigma_s and
+  // p_c = sigma_t,c T_c(t); none has f = T(tMax) and p_c = T_c(tMax) (media/medium.h).
+  FreeFlight sampleFreeFlight(float tMax, float uDistance, int heroChannel) const override;
   Rgb transmittance(float distance) const override;
   float phase(Vec3 wo, Vec3 wi) const override { return henyeyGreenstein(wo, wi, medium_.g); }
   Vec3 samplePhase(Vec3 wo, Vec2 u, float* pdf) const override {

@@ -1,8 +1,7 @@
 // Participating media as both passes will ask for them (METHOD.md section 0): what a scene
 // describes (homogeneous media in 1/m, RGB, and a Henyey-Greenstein g), which medium a point
 // is in, and the questions a ray segment through one asks: free flight, transmittance and
-// the phase function. The media issues fill it; today a scene has no media, every point is
-// in vacuum, and no method asks.
+// the phase function. The reference path tracer asks today; both passes with issue 24.
 #pragma once
 
 #include <cstdint>
@@ -25,14 +24,23 @@ struct HomogeneousMedium {
 using MediumIndex = uint32_t;
 inline constexpr MediumIndex kVacuum = UINT32_MAX;
 
-// Where a ray segment through a medium stops: a scattering event at `distance`, or the end
-// of the segment; `weight` is transmittance x sigma_s / pdf (or transmittance / P(no event)),
-// per channel, so that coloured media stay unbiased.
+// Where a ray segment through a medium stops: a scattering event at `distance`, or the end of
+// the segment. The distance was drawn from one channel's density (the hero channel, kept for a
+// whole path so that coloured media stay unbiased with bounded weights):
+//  - weight[c] = f_c / p_hero, f_c = T_c(t) sigma_s,c at an event, T_c(tMax) at the end;
+//  - pdfRatio[c] = p_c / p_hero, the density channel c's sampling would have had.
+// Alone, weight / mean(pdfRatio) is the one-sample MIS estimate over the channels; along a
+// path multiply both, and divide the path's light by the mean of the product of the ratios
+// (the balance heuristic over channels for the whole path, as in pbrt-v4's volpath), which
+// bounds the weight of channel c by 3 x its albedo, however many events.
 struct FreeFlight {
   float distance = 0;
   bool scattered = false;
   Rgb weight{1.0f};
+  Rgb pdfRatio{1.0f};
 };
+
+inline float meanOf(Rgb v) { return (v.x + v.y + v.z) / 3.0f; }
 
 // What a pass asks of the medium a segment crosses. Implementations must be pure functions
 // of their arguments (random numbers come from the caller's (seed, pixel, sample) or
@@ -40,8 +48,9 @@ struct FreeFlight {
 class Medium {
  public:
   virtual ~Medium() = default;
-  // A free flight along a segment of length tMax (unit direction), from uniform numbers.
-  virtual FreeFlight sampleFreeFlight(float tMax, float uDistance, float uChannel) const = 0;
+  // A free flight along a segment of length tMax (unit direction), its distance drawn from
+  // heroChannel's density (0, 1 or 2) with the uniform number uDistance.
+  virtual FreeFlight sampleFreeFlight(float tMax, float uDistance, int heroChannel) const = 0;
   // Transmittance along `distance`, per channel.
   virtual Rgb transmittance(float distance) const = 0;
   // Phase function value for light arriving along -wi and leaving along wo (unit vectors,

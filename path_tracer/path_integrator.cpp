@@ -12,7 +12,7 @@ class PathWorker final : public PixelWorker {
   explicit PathWorker(const PathTracer& tracer) : tracer_(tracer) {}
   FilmSample trace(int x, int y, uint32_t sampleIndex) const override {
     const PathSample path = tracer_.trace(x, y, sampleIndex);
-    return toFilmSample(path, {path.albedo});
+    return tracer_.hasMedia() ? toFilmSample(path, {path.volume, path.albedo}) : toFilmSample(path, {path.albedo});
   }
 
  private:
@@ -30,7 +30,8 @@ PathRenderResult renderPathTraced(const RenderScene& scene, const Camera& camera
   const PathTracer tracer(scene, lights, pinhole, settings);
   const PathWorker worker(tracer);
   CameraRenderJob job{"path", "path", start, {}};
-  return renderCameraImage(settings, FilmLayout{{"albedo"}, 0, {}}, worker, job, cancel, progress);
+  const FilmLayout layout = tracer.hasMedia() ? FilmLayout{{"volume", "albedo"}, 1, {}} : FilmLayout{{"albedo"}, 0, {}};
+  return renderCameraImage(settings, layout, worker, job, cancel, progress);
 }
 
 }  // namespace twopass

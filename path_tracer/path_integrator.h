@@ -14,8 +14,9 @@ namespace twopass {
 
 using PathRenderResult = CameraRenderResult;
 
-// Renders `camera`'s view. Layers: "" (R, G, B, A), "albedo" (R, G, B), "N" (X, Y, Z),
-// "Z" (Z, +inf where no sample hit). Metadata: method=path, spp, seed, renderSeconds,
+// Renders `camera`'s view. Layers: "" (R, G, B, A), in scenes with media "volume" (R, G, B:
+// the part of the beauty whose first non-specular vertex is in a medium), "albedo" (R, G, B),
+// "N" (X, Y, Z), "Z" (Z, +inf where no sample hit). Metadata: method=path, spp, seed, renderSeconds,
 // maxDepth, rays (and nonFiniteSamples if any).
 //
 // Budgets: samplesPerPixel samples, or with timeBudgetSeconds > 0 (counted from `start`)

@@ -1,17 +1,29 @@
 #include "path_tracer/path_tracer.h"
 
-#include "materials/bsdf.h"
-#include "core/sampling.h"
+#include <algorithm>
+
 #include "core/pixel_sampler.h"
+#include "core/sampling.h"
+#include "materials/bsdf.h"
 
 namespace twopass {
+namespace {
+
+Rgb singleScatteringAlbedo(const HomogeneousMedium& medium) {
+  const Rgb sigmaT = medium.sigmaT();
+  return {sigmaT.x > 0.0f ? medium.sigmaS.x / sigmaT.x : 0.0f, sigmaT.y > 0.0f ? medium.sigmaS.y / sigmaT.y : 0.0f,
+          sigmaT.z > 0.0f ? medium.sigmaS.z / sigmaT.z : 0.0f};
+}
+
+}  // namespace
 
 PathTracer::PathTracer(const RenderScene& scene, const LightSampler& lights, const PinholeCamera& camera,
                        const PathTracerSettings& settings)
-    : scene_(scene), lights_(lights), camera_(camera), settings_(settings) {}
+    : scene_(scene), lights_(lights), camera_(camera), settings_(settings), media_(scene),
+      cameraMedia_(media_.stackAt(camera.position())) {}
 
-
-PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
+template <bool kMedia>
+PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
   const Vec2 film = sampler.next2D();
@@ -25,10 +37,127 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
   Vec3 previousPosition;
   Rgb albedoTint(1.0f);
   bool albedoDone = false;
+  [[maybe_unused]] MediumStack media = cameraMedia_;
+  [[maybe_unused]] bool volumePath = false;  // the first non-specular vertex was in a medium
+  // Free flights draw distances from one channel's density for the whole path; the light it
+  // finds is divided by the mean over channels of the product of their density ratios
+  // (media/medium.h: MIS over channels for the whole path, weights bounded).
+  [[maybe_unused]] int heroChannel = 0;
+  [[maybe_unused]] Rgb channelPdfs(1.0f);
+  if constexpr (kMedia) heroChannel = std::min(2, int(sampler.nextUnstratified1D() * 3.0f));
+  const bool useNextEvent = settings_.lightStrategy != LightStrategy::ScatteringOnly;
+  const bool useScatteringHits = settings_.lightStrategy != LightStrategy::NextEventOnly;
+
+  const auto addLight = [&](Rgb light) {
+    if constexpr (kMedia) {
+      light /= meanOf(channelPdfs);
+      if (volumePath) out.volume += light;
+    }
+    out.radiance += light;
+  };
+  // Emission the path reaches: after a non-specular vertex, next-event estimation could have
+  // produced this point too, so it is weighted by MIS.
+  const auto addEmission = [&](const SurfacePoint& point, Vec3 wo) {
+    const Rgb emitted = lights_.emittedRadiance(point.triangle, wo);
+    if (isBlack(emitted)) return;
+    float weight = 1.0f;
+    if (!afterSpecular) {
+      if (!useScatteringHits) return;
+      if (useNextEvent)
+        weight = powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
+    }
+    addLight(throughput * emitted * weight);
+  };
+  const auto survivesRoulette = [&](int depth) {
+    const float uRoulette = sampler.nextUnstratified1D();
+    if (depth + 1 >= kRouletteStartDepth) {
+      Rgb effective = throughput;
+      if constexpr (kMedia) effective /= meanOf(channelPdfs);
+      const float survival = throughputSurvival(effective, radianceScale);
+      if (!(uRoulette < survival)) return false;
+      throughput /= survival;
+    }
+    return !isBlack(throughput);
+  };
 
   for (int depth = 0;; ++depth) {
     ++out.rays;
-    const std::optional<Hit> hit = scene_.intersect(ray);
+    std::optional<Hit> hit = scene_.intersect(ray);
+    float travelled = 0;  // before `ray` began, along the camera ray (for the depth layer)
+    if constexpr (kMedia) {
+      // To the next visible surface: a free flight through the medium of each segment,
+      // index-matched boundaries crossed as if absent. A collision makes a medium vertex.
+      MediumIndex collisionMedium = kVacuum;
+      Vec3 collision;
+      for (int crossing = 0;; ++crossing) {
+        const MediumIndex medium = media.current();
+        const float uFlight = sampler.next1D();
+        const MediumSegment inside = media_.segment(medium, ray, hit ? hit->t : kInfinity);
+        if (!inside.empty()) {
+          const float length = inside.end - inside.begin;  // path directions are unit
+          if (media_.absorbsOnly(medium)) {
+            throughput *= media_.model(medium).transmittance(length);
+          } else {
+            const FreeFlight flight = media_.model(medium).sampleFreeFlight(length, uFlight, heroChannel);
+            throughput *= flight.weight;
+            channelPdfs *= flight.pdfRatio;
+            if (flight.scattered) {
+              collisionMedium = medium;
+              collision = ray.origin + ray.direction * (inside.begin + flight.distance);
+              travelled += inside.begin + flight.distance;
+              break;
+            }
+          }
+        }
+        if (!hit || crossing == SceneMedia::kMaxCrossings) break;
+        const SurfacePoint boundary = scene_.surfacePoint(ray, *hit);
+        if (!scene_.description().materials[boundary.material].isIndexMatchedBoundary()) break;
+        addEmission(boundary, -ray.direction);
+        throughput *= scene_.baseColor(boundary);
+        media_.cross(media, boundary, ray.direction);
+        travelled += hit->t;
+        ray = Ray{scene_.spawnRayOrigin(boundary, ray.direction), ray.direction};
+        ++out.rays;
+        hit = scene_.intersect(ray);
+      }
+
+      if (collisionMedium != kVacuum) {
+        if (depth == 0) {
+          out.hitSomething = true;
+          out.depth = travelled;
+        }
+        const Vec3 wo = -ray.direction;
+        const HomogeneousMediumModel& model = media_.model(collisionMedium);
+        if (!albedoDone) {
+          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collisionMedium));
+          albedoDone = true;
+          volumePath = true;
+        }
+        if (depth >= settings_.maxDepth) break;
+        // The same three 2D sets per vertex as at a surface.
+        const Vec2 uChoices = sampler.next2D();
+        const Vec2 uLightPoint = sampler.next2D();
+        if (useNextEvent && lights_.lightCount() > 0) {
+          const DirectLightSample light = lights_.sampleDirect(collision, uChoices.x, uLightPoint);
+          if (light.pdf > 0.0f && !isBlack(light.radiance)) {
+            const float phase = model.phase(wo, light.direction);
+            const Rgb visible = media_.transmittance(shadowRayTowards(scene_, lights_, collision, light), media, out.rays);
+            if (!isBlack(visible)) {
+              const float weight = light.isDelta || !useScatteringHits ? 1.0f : powerHeuristic(light.pdf, phase);
+              addLight(throughput * visible * light.radiance * (phase * weight / light.pdf));
+            }
+          }
+        }
+        float pdf = 0;
+        const Vec3 wi = model.samplePhase(wo, sampler.next2D(), &pdf);  // weight phase / pdf = 1
+        afterSpecular = false;
+        previousPdf = pdf;
+        previousPosition = collision;
+        ray = Ray{collision, wi};
+        if (!survivesRoulette(depth)) break;
+        continue;
+      }
+    }
     if (!hit) break;  // no environment light: the path escapes with nothing
     const SurfacePoint point = scene_.surfacePoint(ray, *hit);
     const Material& material = scene_.description().materials[point.material];
@@ -36,19 +165,10 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
     if (depth == 0) {
       out.hitSomething = true;
       out.normal = point.frontFace ? point.shadingNormal : -point.shadingNormal;
-      out.depth = hit->t * length(ray.direction);
+      out.depth = travelled + hit->t * length(ray.direction);
     }
 
-    if (material.isEmissive()) {
-      const Rgb emitted = lights_.emittedRadiance(point.triangle, wo);
-      if (!isBlack(emitted)) {
-        // After a diffuse bounce NEE could have produced this point too: weight by MIS.
-        const float weight = afterSpecular ? 1.0f
-                                           : powerHeuristic(previousPdf,
-                                                            lights_.pdfDirect(point.triangle, previousPosition, point.position));
-        out.radiance += throughput * emitted * weight;
-      }
-    }
+    if (material.isEmissive()) addEmission(point, wo);
     if (depth >= settings_.maxDepth) break;
 
     const Rgb baseColor = scene_.baseColor(point);
@@ -68,16 +188,22 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
     const Vec2 uChoices = sampler.next2D();
     const float uLight = uChoices.x, uLobe = uChoices.y;
     const Vec2 uLightPoint = sampler.next2D();
-    if (!bsdf.isSpecular() && lights_.lightCount() > 0) {
+    if (useNextEvent && !bsdf.isSpecular() && lights_.lightCount() > 0) {
       const Vec3 origin = scene_.spawnRayOrigin(point, wo);
       const DirectLightSample light = lights_.sampleDirect(origin, uLight, uLightPoint);
       if (light.pdf > 0.0f && !isBlack(light.radiance)) {
         const Rgb f = bsdf.evaluate(wo, light.direction);
         if (!isBlack(f)) {
-          ++out.rays;
-          if (!scene_.occluded(shadowRayTowards(scene_, lights_, origin, light))) {
-            const float weight = light.isDelta ? 1.0f : powerHeuristic(light.pdf, bsdf.pdf(wo, light.direction));
-            out.radiance += throughput * f * light.radiance * (weight / light.pdf);
+          const Ray shadow = shadowRayTowards(scene_, lights_, origin, light);
+          const auto weight = [&] {
+            return light.isDelta || !useScatteringHits ? 1.0f : powerHeuristic(light.pdf, bsdf.pdf(wo, light.direction));
+          };
+          if constexpr (kMedia) {
+            const Rgb visible = media_.transmittance(shadow, media, out.rays);
+            if (!isBlack(visible)) addLight(throughput * f * visible * light.radiance * (weight() / light.pdf));
+          } else {
+            ++out.rays;
+            if (!scene_.occluded(shadow)) out.radiance += throughput * f * light.radiance * (weight() / light.pdf);
           }
         }
       }
@@ -91,18 +217,17 @@ PathSample PathTracer::trace(int x, int y, uint32_t sampleIndex) const {
     if (scattered->specular && !albedoDone) albedoTint *= scattered->weight / scattered->radianceScale;
     afterSpecular = scattered->specular;
     previousPdf = scattered->pdf;
+    if constexpr (kMedia) {
+      if (scattered->transmitted) media_.cross(media, point, scattered->direction);
+    }
     ray = Ray{scene_.spawnRayOrigin(point, scattered->direction), scattered->direction};
     previousPosition = ray.origin;  // where NEE sampled from, for the MIS weight of a hit
-
-    const float uRoulette = sampler.nextUnstratified1D();
-    if (depth + 1 >= kRouletteStartDepth) {
-      const float survival = throughputSurvival(throughput, radianceScale);
-      if (!(uRoulette < survival)) break;
-      throughput /= survival;
-    }
-    if (isBlack(throughput)) break;
+    if (!survivesRoulette(depth)) break;
   }
   return out;
 }
+
+template PathSample PathTracer::traceWith<false>(int, int, uint32_t) const;
+template PathSample PathTracer::traceWith<true>(int, int, uint32_t) const;
 
 }  // namespace twopass

@@ -11,6 +11,8 @@ bool renderFrames(const RenderScene& scene, std::span<const FrameRequest> frames
                   const CancelToken& cancel, RenderObserver& observer) {
   const RenderMethod* method = findRenderMethod(request.method);
   if (!method) throw InputError("unknown method '" + request.method + "' (available: " + renderMethodNames() + ")");
+  const std::string media = mediaIgnoredWarning(scene, "--method " + request.method, method->rendersMedia);
+  if (!media.empty()) observer.warning(media);
   SharedPasses shared;
   for (size_t k = 0; k < frames.size(); ++k) {
     observer.frameStarted(k, frames.size());
@@ -25,6 +27,8 @@ bool renderFrames(const RenderScene& scene, std::span<const FrameRequest> frames
 
 Pass1Solution computePass1(const RenderScene& scene, const RenderRequest& request, const CancelToken& cancel,
                            RenderObserver& observer) {
+  const std::string media = mediaIgnoredWarning(scene, "pass 1", false);
+  if (!media.empty()) observer.warning(media);
   const Pass1Settings settings = pass1SettingsFor(request.pass1, request.seed, request.timeBudgetSeconds);
   Pass1Solution solution = solvePass1(scene, settings, observer.progress(), &cancel);
   const std::string warning = pass1UnfinishedWarning(solution, cancel.cancelled());

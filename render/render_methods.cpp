@@ -164,7 +164,7 @@ constexpr std::array<RenderMethod, 4> kMethods{{
      kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame},
     {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame},
     {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame},
-    {"path", "the reference path tracer", kCommonOptions, renderPathFrame},
+    {"path", "the reference path tracer", kCommonOptions, renderPathFrame, true},
 }};
 
 }  // namespace
@@ -175,6 +175,15 @@ const RenderMethod* findRenderMethod(std::string_view name) {
   for (const RenderMethod& method : kMethods)
     if (method.name == name) return &method;
   return nullptr;
+}
+
+std::string mediaIgnoredWarning(const RenderScene& scene, std::string_view what, bool rendersMedia) {
+  if (rendersMedia || scene.description().media.empty()) return {};
+  std::string names;
+  for (const RenderMethod& method : kMethods)
+    if (method.rendersMedia) names += (names.empty() ? "" : ", ") + std::string(method.name);
+  return std::string(what) + " does not render participating media yet: every medium acts as vacuum (--method " +
+         names + " renders them)";
 }
 
 std::string renderMethodNames() {

@@ -50,11 +50,16 @@ struct RenderMethod {
   std::string_view description;  // for --help
   uint8_t options = kCommonOptions;  // MethodOptions it reads
   FrameResult (*renderFrame)(MethodContext& context) = nullptr;
+  bool rendersMedia = false;  // false: participating media act as vacuum (with a warning)
 };
 
 // In the order --help lists them; the first is the default.
 std::span<const RenderMethod> renderMethods();
 const RenderMethod* findRenderMethod(std::string_view name);  // nullptr if unknown
 std::string renderMethodNames();                             // "final, guided, firstpass, path"
+
+// The warning for a scene whose participating media `what` ignores ("" when it has none or
+// renders them).
+std::string mediaIgnoredWarning(const RenderScene& scene, std::string_view what, bool rendersMedia);
 
 }  // namespace twopass

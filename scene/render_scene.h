@@ -50,9 +50,6 @@ class RenderScene {
   std::optional<Hit> intersect(const Ray& ray) const;
   // True when anything blocks the ray before tMax.
   bool occluded(const Ray& ray) const;
-  // The medium at a point (media/medium.h): the scene's filling medium, since no scene has
-  // closed volume meshes yet (the media issue adds their stack of media crossed).
-  MediumIndex mediumAt(Vec3 /*point*/) const { return description_.sceneMedium; }
 
   SurfacePoint surfacePoint(const Ray& ray, const Hit& hit) const;
   // Base colour times texture at the point (for Diffuse: the albedo).

@@ -21,7 +21,6 @@ const char* const kVolume = "KHR_materials_volume";
 const char* const kScatter = "KHR_materials_volume_scatter";
 const char* const kMaterialMedium = "TWOPASS_materials_medium";
 const char* const kSceneMedium = "TWOPASS_scene_medium";
-const char* const kNotRendered = "participating media are loaded but not rendered yet (every medium acts as vacuum)";
 
 // A zero attenuationColor channel means infinite extinction; clamped to this (transmittance
 // 1e-6 over attenuationDistance) so that every coefficient stays finite.
@@ -163,9 +162,8 @@ std::optional<HomogeneousMedium> khrMedium(LoadContext& ctx, const json& ext, co
   return m;
 }
 
-uint32_t addMedium(LoadContext& ctx, HomogeneousMedium medium, const std::string& where, SceneDescription& scene) {
+uint32_t addMedium(HomogeneousMedium medium, SceneDescription& scene) {
   scene.media.push_back(std::move(medium));
-  ctx.warnings.add(kNotRendered, where);
   return uint32_t(scene.media.size() - 1);
 }
 
@@ -286,7 +284,7 @@ void convertMaterialMedium(LoadContext& ctx, const json* ext, const std::string&
     return;
   }
   medium->name = material.name;
-  material.interiorMedium = addMedium(ctx, std::move(*medium), where, scene);
+  material.interiorMedium = addMedium(std::move(*medium), scene);
 }
 
 void convertSceneMedium(LoadContext& ctx, const tinygltf::Model& model, const json& root, SceneDescription& scene) {
@@ -298,7 +296,7 @@ void convertSceneMedium(LoadContext& ctx, const tinygltf::Model& model, const js
   const std::string path = jsonPath("scenes", s) + "/extensions/" + kSceneMedium;
   HomogeneousMedium medium = exactMedium(ctx, (*ext)[kSceneMedium], path);
   medium.name = "scene";
-  scene.sceneMedium = addMedium(ctx, std::move(medium), path, scene);
+  scene.sceneMedium = addMedium(std::move(medium), scene);
 }
 
 void checkMediumVolumes(const LoadContext& ctx, const tinygltf::Model& model, const SceneDescription& scene) {

@@ -1,7 +1,7 @@
 // Participating media from glTF: KHR_materials_volume (sigma_a = ln(1/c)/d), the draft
 // KHR_materials_volume_scatter (the multi-scatter colour -> single-scatter albedo fit),
 // TWOPASS_materials_medium and TWOPASS_scene_medium, every validation error with its JSON
-// pointer, the closed-mesh check and the "not rendered yet" warning.
+// pointer and the closed-mesh check.
 #include <cmath>
 #include <iterator>
 #include <regex>
@@ -15,7 +15,6 @@ namespace {
 using gltf_detail::multiscatterAlbedo;
 using gltf_detail::singleScatterAlbedo;
 
-const char* const kNotRendered = "participating media are loaded but not rendered yet";
 
 // A cube of edge 1 from the origin: 8 shared corners, 12 triangles counter-clockwise seen
 // from outside.
@@ -71,11 +70,6 @@ void expectRgb(Rgb actual, Rgb expected, float tolerance = 1e-6f) {
     EXPECT_NEAR(actual[c], expected[c], tolerance * std::max(1.0f, std::abs(expected[c]))) << c;
 }
 
-size_t warningsContaining(const SceneDescription& s, const std::string& text) {
-  size_t n = 0;
-  for (const auto& w : s.warnings) n += w.find(text) != std::string::npos;
-  return n;
-}
 
 TEST(GltfMedia, KhrVolumeIsAbsorptionFromAttenuation) {
   const SceneDescription s = loadCube(glass("wine", {{"KHR_materials_volume", volume({0.5, 0.25, 1.0}, 0.2)}}));
@@ -90,8 +84,7 @@ TEST(GltfMedia, KhrVolumeIsAbsorptionFromAttenuation) {
   EXPECT_EQ(s.materials[0].kind, MaterialKind::Dielectric);
   EXPECT_EQ(s.sceneMedium, kVacuum);
   EXPECT_EQ(s.materials.back().interiorMedium, kVacuum);  // the default material of the floor
-  EXPECT_TRUE(
-      hasWarningContaining(s, std::string(kNotRendered) + " (every medium acts as vacuum): /materials/0 (wine)"));
+  EXPECT_FALSE(hasWarningContaining(s, "/materials/0"));  // a medium loads without complaint
   EXPECT_FALSE(hasWarningContaining(s, "unsupported extension"));
 }
 
@@ -162,7 +155,7 @@ TEST(GltfMedia, SceneMediumFillsTheScene) {
   EXPECT_EQ(s.media[0].name, "scene");
   expectRgb(s.media[0].sigmaS, {0.1f, 0.2f, 0.3f});
   EXPECT_EQ(s.media[0].g, 0.0f);
-  EXPECT_TRUE(hasWarningContaining(s, "/scenes/0/extensions/TWOPASS_scene_medium"));
+  EXPECT_FALSE(hasWarningContaining(s, "TWOPASS_scene_medium"));
   EXPECT_FALSE(hasWarningContaining(s, "unsupported extension"));
 }
 
@@ -177,9 +170,6 @@ TEST(GltfMedia, NotRenderedWarningComesOnceListingEveryMedium) {
   EXPECT_EQ(s.materials[0].interiorMedium, 0u);
   EXPECT_EQ(s.materials[1].interiorMedium, 1u);
   EXPECT_EQ(s.sceneMedium, 2u);
-  EXPECT_EQ(warningsContaining(s, kNotRendered), 1u);
-  EXPECT_TRUE(
-      hasWarningContaining(s, ": /materials/0 (a), /materials/1 (b), /scenes/0/extensions/TWOPASS_scene_medium"));
 }
 
 TEST(GltfMedia, ThinWalledAndOpaqueMaterialsHaveNoMedium) {
@@ -198,7 +188,6 @@ TEST(GltfMedia, ThinWalledAndOpaqueMaterialsHaveNoMedium) {
       s, "thicknessFactor 0 (thin-walled: no medium): /materials/0/extensions/KHR_materials_volume"));
   EXPECT_TRUE(hasWarningContaining(
       s, "media inside materials that are not glass (ignored: light never enters): /materials/1 (wall)"));
-  EXPECT_FALSE(hasWarningContaining(s, kNotRendered));
 }
 
 TEST(GltfMedia, ZeroAttenuationColourIsClampedWithAWarning) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/rng.h"
@@ -27,7 +28,7 @@ TEST(HomogeneousMedium, TransmittanceIsBeerLambertPerChannel) {
 // Over a segment of length L the free flight estimates, per channel, the transmittance
 // T(L) = exp(-sigma_t L) (its no-event weight) and the scattering density's integral
 // sigma_s / sigma_t (1 - T(L)) (its event weight): both exact in expectation, in every
-// channel, whichever channel drew the distance.
+// channel, whichever channel drew the distance (one chosen uniformly at random).
 TEST(HomogeneousMedium, FreeFlightIsUnbiasedInEveryChannel) {
   const HomogeneousMediumModel medium(kWine);
   constexpr int kSamples = 400'000;
@@ -35,10 +36,11 @@ TEST(HomogeneousMedium, FreeFlightIsUnbiasedInEveryChannel) {
     double passed[3] = {}, scattered[3] = {}, passedSq[3] = {}, scatteredSq[3] = {};
     for (int i = 0; i < kSamples; ++i) {
       RandomStream rng(17, uint64_t(i), 0);
-      const FreeFlight f = medium.sampleFreeFlight(length, rng.next1D(), rng.next1D());
+      const float uDistance = rng.next1D();
+      const FreeFlight f = medium.sampleFreeFlight(length, uDistance, std::min(2, int(rng.next1D() * 3.0f)));
       ASSERT_LE(f.distance, length);
       for (int c = 0; c < 3; ++c) {
-        const double w = f.weight[c];
+        const double w = f.weight[c] / meanOf(f.pdfRatio);  // one-sample MIS over the channels
         (f.scattered ? scattered : passed)[c] += w;
         (f.scattered ? scatteredSq : passedSq)[c] += w * w;
       }
@@ -61,10 +63,11 @@ TEST(HomogeneousMedium, FreeFlightIsUnbiasedInEveryChannel) {
 TEST(HomogeneousMedium, AnEmptyMediumNeverScatters) {
   const HomogeneousMediumModel empty(HomogeneousMedium{"air", Rgb(0.0f), Rgb(0.0f), 0.0f});
   for (float u : {0.0f, 0.5f, 0.999f}) {
-    const FreeFlight f = empty.sampleFreeFlight(3.0f, u, u);
+    const FreeFlight f = empty.sampleFreeFlight(3.0f, u, 1);
     EXPECT_FALSE(f.scattered);
     EXPECT_EQ(f.distance, 3.0f);
     EXPECT_EQ(f.weight, Rgb(1.0f));
+    EXPECT_EQ(f.pdfRatio, Rgb(1.0f));
   }
 }
 

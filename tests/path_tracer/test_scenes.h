@@ -19,6 +19,22 @@ inline Material diffuse(Rgb albedo, Rgb emission = Rgb(0.0f)) {
   return m;
 }
 
+// An invisible boundary (glass of index 1, untinted) around `medium`, appended to the scene.
+inline uint32_t addMediumMaterial(SceneDescription& scene, HomogeneousMedium medium) {
+  scene.media.push_back(std::move(medium));
+  Material m;
+  m.name = scene.media.back().name;
+  m.kind = MaterialKind::Dielectric;
+  m.ior = 1.0f;
+  m.baseColor = Rgb(1.0f);
+  m.interiorMedium = uint32_t(scene.media.size() - 1);
+  return addMaterial(scene, m);
+}
+
+inline HomogeneousMedium homogeneous(const std::string& name, Rgb sigmaA, Rgb sigmaS, float g = 0.0f) {
+  return HomogeneousMedium{name, sigmaA, sigmaS, g};
+}
+
 inline Camera lookAt(Vec3 position, Vec3 forward, Vec3 up, float yfov) {
   Camera c;
   c.name = "test";

@@ -42,19 +42,6 @@ TEST(RenderScene, HitsTheSquareAtTheRightDistanceAndPoint) {
   EXPECT_FALSE(scene.surfacePoint(up, *back).frontFace);
 }
 
-// The place for media: a scene without media is vacuum everywhere; a scene medium fills it.
-TEST(RenderScene, APointIsInTheMediumThatFillsTheScene) {
-  const RenderScene empty(squareScene());
-  EXPECT_TRUE(empty.description().media.empty());
-  EXPECT_EQ(empty.mediumAt({0, 0, 0}), kVacuum);
-  SceneDescription hazy = squareScene();
-  hazy.media.push_back({"scene", Rgb(0.01f), Rgb(0.05f), 0.3f});
-  hazy.sceneMedium = 0;
-  const RenderScene scene(std::move(hazy));
-  EXPECT_EQ(scene.mediumAt({0, 0, 5}), 0u);
-  EXPECT_FLOAT_EQ(scene.description().media[0].sigmaT().y, 0.06f);
-}
-
 TEST(RenderScene, DistanceIsInUnitsOfTheDirectionLength) {
   const RenderScene scene(squareScene());
   const auto hit = scene.intersect({{0, 0, 4}, {0, 0, -2}});

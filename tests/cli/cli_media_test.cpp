@@ -1,6 +1,11 @@
 // `twopass info` on a scene with media: each medium's coefficients, albedo, mean free path
-// and optical depth across its bounds; an open volume is refused with exit code 1.
+// and optical depth across its bounds; an open volume is refused with exit code 1. `render`
+// on it: the path tracer's volume layer, the other methods' warning, no output on bad media.
 #include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
 
 #include "cli_runner.h"
 #include "tests/gltf/gltf_test_util.h"
@@ -14,9 +19,10 @@ using gltf_test::Packing;
 
 // A 1 m cube of a volume-only material (sigma_t (2, 2, 3) 1/m) on a floor triangle, in air
 // (sigma_s 0.1 1/m): both bounding boxes are the unit cube, diagonal sqrt(3) m.
-void writeFogBox(const std::filesystem::path& dir, bool open) {
+void writeFogBox(const std::filesystem::path& dir, bool open, bool lit = false) {
   GltfBuilder b;
-  b.addNode({{"mesh", b.addTriangleMesh()}});
+  b.addNode({{"mesh", lit ? b.addTriangleMesh(b.addMaterial({{"name", "lamp"}, {"emissiveFactor", {1, 1, 1}}}))
+                          : b.addTriangleMesh()}});
   const std::vector<float> corners = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1};
   std::vector<uint16_t> triangles = {0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5, 0, 1, 5, 0, 5, 4,
                                      2, 6, 7, 2, 7, 3, 0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6};
@@ -41,7 +47,7 @@ TEST(CliInfo, ListsEachMedium) {
   const CommandResult r = runTwopass("info fog.gltf", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const char* line : {
-           "media: 2 (loaded, not rendered yet)",
+           "media: 2 (rendered by --method path; the other methods treat them as vacuum)",
            "  [0] fog-box: inside material 'fog-box'",
            "      sigma_a (1, 2, 3) 1/m, sigma_s (1, 0, 0) 1/m, g 0.5",
            "      albedo (0.5, 0, 0), mean free path (0.5, 0.5, 0.3333) m",
@@ -50,7 +56,6 @@ TEST(CliInfo, ListsEachMedium) {
            "  [1] scene: fills the scene",
            "      albedo (1, 1, 1), mean free path (10, 10, 10) m",
            "      optical depth (0.1732, 0.1732, 0.1732) across 1.73205 m (the diagonal of the scene's bounding box)",
-           "participating media are loaded but not rendered yet",
        })
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
 }
@@ -63,6 +68,44 @@ TEST(CliInfo, OpenVolumeIsBadInput) {
   EXPECT_NE(r.err.find("fog.gltf: /meshes/1 (\"box\"): the volume of material 'fog-box' is not closed: 3 open edges"),
             std::string::npos)
       << r.err;
+}
+
+// The channel names of an EXR the command wrote ("volume.R", ...).
+std::vector<std::string> exrChannels(const std::filesystem::path& file) {
+  auto input = OIIO::ImageInput::open(file.string());
+  return input ? input->spec().channelnames : std::vector<std::string>{};
+}
+
+TEST(CliRenderMedia, ThePathTracerWritesTheVolumeLayer) {
+  const auto dir = freshTestDir("render-media");
+  writeFogBox(dir, false, true);
+  const CommandResult r = runTwopass("render fog.gltf --method path --spp 2 --resolution 16x12 -o fog.exr --quiet", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find("participating media"), std::string::npos) << r.err;
+  const std::vector<std::string> channels = exrChannels(dir / "fog.exr");
+  for (const char* channel : {"volume.R", "volume.G", "volume.B"})
+    EXPECT_NE(std::find(channels.begin(), channels.end(), channel), channels.end()) << channel;
+}
+
+TEST(CliRenderMedia, OtherMethodsSayTheyIgnoreMedia) {
+  const auto dir = freshTestDir("render-media-final");
+  writeFogBox(dir, false, true);
+  const CommandResult r =
+      runTwopass("render fog.gltf --method firstpass --particles 2000 --resolution 16x12 -o fog.exr --quiet", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("--method firstpass does not render participating media yet: every medium acts as vacuum "
+                       "(--method path renders them)"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(CliRenderMedia, BadMediaWriteNothing) {
+  const auto dir = freshTestDir("render-media-open");
+  writeFogBox(dir, true);
+  const CommandResult r = runTwopass("render fog.gltf --method path --spp 1 -o fog.exr", dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("/meshes/1 (\"box\"): the volume of material 'fog-box' is not closed"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "fog.exr"));
 }
 
 }  // namespace
