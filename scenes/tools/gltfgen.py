@@ -395,6 +395,13 @@ def _r(x, digits=6):
     return 0.0 if v == 0 else v
 
 
+def medium_json(sigma_a, sigma_s, g):
+    """TWOPASS_materials_medium / TWOPASS_scene_medium object: coefficients in 1/m, RGB."""
+    if not -1 < g < 1 or min(sigma_a) < 0 or min(sigma_s) < 0:
+        raise ValueError("medium: coefficients must be >= 0 and g in (-1, 1)")
+    return {"sigmaA": [_r(c, 9) for c in sigma_a], "sigmaS": [_r(c, 9) for c in sigma_s], "g": _r(g)}
+
+
 class Scene:
     def __init__(self, name, description=""):
         self.name = name
@@ -407,6 +414,7 @@ class Scene:
         self.images = []   # (uri, data)
         self.textures = []
         self.extensions = set()
+        self.scene_extensions = {}  # the glTF scene object's extensions (TWOPASS_scene_medium)
 
     # --- materials
     def _material(self, name, mat):
@@ -439,6 +447,69 @@ class Scene:
                                      "roughnessFactor": 0.0},
             "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
                            "KHR_materials_ior": {"ior": ior}}})
+
+    def absorbing_glass(self, name, attenuation_color, attenuation_distance, ior=1.5, thickness=0.01):
+        """Glass holding an absorbing medium (KHR_materials_volume on a closed, outward mesh):
+        sigma_a = ln(1 / attenuation_color) / attenuation_distance per channel (1/m).
+        thickness: thicknessFactor (> 0 marks a closed volume; its value is not used by twopass)."""
+        self.extensions |= {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume"}
+        return self._material(name, {
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
+                                     "roughnessFactor": 0.0},
+            "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                           "KHR_materials_ior": {"ior": ior},
+                           "KHR_materials_volume": {
+                               "thicknessFactor": _r(thickness),
+                               "attenuationDistance": _r(attenuation_distance),
+                               "attenuationColor": [_r(c) for c in attenuation_color]}}})
+
+    def clear_glass_volume(self, name, ior=1.5, thickness=0.01):
+        """Glass whose closed, outward mesh is a volume of clear glass (KHR_materials_volume without
+        attenuation): a medium of zeros, so that media nested inside it stack correctly."""
+        self.extensions |= {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume"}
+        return self._material(name, {
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
+                                     "roughnessFactor": 0.0},
+            "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                           "KHR_materials_ior": {"ior": ior},
+                           "KHR_materials_volume": {"thicknessFactor": _r(thickness)}}})
+
+    def medium(self, name, sigma_a, sigma_s, g=0.0):
+        """Invisible boundary (transmission 1, ior 1.0) of a homogeneous medium given exactly by the
+        project's TWOPASS_materials_medium (1/m, RGB, Henyey-Greenstein g) inside closed, outward
+        meshes of this material."""
+        self.extensions |= {"KHR_materials_transmission", "KHR_materials_ior", "TWOPASS_materials_medium"}
+        return self._material(name, {
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
+                                     "roughnessFactor": 0.0},
+            "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                           "KHR_materials_ior": {"ior": 1.0},
+                           "TWOPASS_materials_medium": medium_json(sigma_a, sigma_s, g)}})
+
+    def scene_medium(self, sigma_a, sigma_s, g=0.0):
+        """The medium filling the whole scene outside every volume (TWOPASS_scene_medium); only for
+        closed scenes (a medium reaching infinity would swallow a directional light)."""
+        self.extensions.add("TWOPASS_scene_medium")
+        self.scene_extensions["TWOPASS_scene_medium"] = medium_json(sigma_a, sigma_s, g)
+
+    def remove_mesh(self, name):
+        """Drops the mesh of that name (a variant of a library scene leaving something out)."""
+        matches = [m for m in self.meshes if m.name == name]
+        if len(matches) != 1:
+            raise ValueError(f"remove_mesh: {len(matches)} meshes named {name}")
+        self.meshes.remove(matches[0])
+
+    def remove_material(self, name):
+        """Drops a material no mesh uses any more, renumbering the ones after it."""
+        index = self.material_names[name]
+        for m in self.meshes:
+            if index in m.prims:
+                raise ValueError(f"remove_material: mesh {m.name} still uses {name}")
+        del self.materials[index]
+        self.material_names = {mat["name"]: i for i, mat in enumerate(self.materials)}
+        for m in self.meshes:
+            m.prims = {(k - 1 if k > index else k): v for k, v in m.prims.items()}
+            m.order = [k - 1 if k > index else k for k in m.order]
 
     def emitter(self, name, radiance, albedo=(0.0, 0.0, 0.0), double_sided=False):
         """Lambertian emitter of the given radiance W/(m^2 sr) (front face only unless double_sided)."""
@@ -578,6 +649,8 @@ class Scene:
             doc["extensionsUsed"] = sorted(self.extensions)
         doc["scene"] = 0
         doc["scenes"] = [{"name": self.name, "nodes": list(range(len(nodes)))}]
+        if self.scene_extensions:
+            doc["scenes"][0]["extensions"] = self.scene_extensions
         doc["nodes"] = nodes
         doc["meshes"] = gltf_meshes
         doc["materials"] = self.materials
