@@ -169,7 +169,17 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
     weights[triangles + k] = std::isfinite(w) ? w : 0.0f;
     sum += weights[triangles + k];
   }
-  return sum;
+  if (!(sum > 0.0f)) return sum;
+  // The estimate knows no visibility: a sun shining on the house outweighs a lamp a hundred
+  // times even where the sun is shadowed, and there the lamp's rare samples are fireflies
+  // (dust lit by a pendant lamp beside a sunbeam). A share spread evenly over the lights that
+  // reach the point bounds every light's probability below by that share / their number.
+  size_t reaching = 0;
+  for (size_t i = 0; i < lights_.size(); ++i) reaching += weights[i] > 0.0f;
+  const float even = kEvenShare / float(reaching), scale = (1.0f - kEvenShare) / sum;
+  for (size_t i = 0; i < lights_.size(); ++i)
+    if (weights[i] > 0.0f) weights[i] = weights[i] * scale + even;
+  return 1.0f;
 }
 
 int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) const {

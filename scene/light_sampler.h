@@ -69,6 +69,9 @@ class LightSampler {
   // Above this many lights next-event estimation chooses by power (its per-point weights
   // cost a pass over every light).
   static constexpr size_t kMaxWeightedLights = 64;
+  // The part of next-event estimation's light choice spread evenly over the lights that
+  // reach the point (the rest follows the estimate).
+  static constexpr float kEvenShare = 0.2f;
   // Index into lights() of an emissive triangle, -1 when the triangle does not emit.
   int32_t lightOfTriangle(uint32_t triangle) const { return triangleLight_[triangle]; }
 
@@ -106,7 +109,8 @@ class LightSampler {
   // (unoccluded): triangle L A |cos_light| / d^2 from its centroid (at most L 2 pi), point
   // and spot I falloff / d^2, directional E, all luminance. Zero exactly where the light
   // cannot reach the point: behind a one-sided emitter's plane, outside a spot's cone.
-  // Returns the sum; `weights` holds lightCount() values (<= kMaxWeightedLights).
+  // Returns the sum (1 once the even share is mixed in, 0 when no light reaches the point);
+  // `weights` holds lightCount() values (<= kMaxWeightedLights).
   float directWeights(Vec3 reference, float* weights) const;
   int chooseDirect(Vec3 reference, float u, float* probability) const;
   DirectLightSample sampleTriangle(uint32_t light, Vec3 reference, Vec2 uPoint) const;

@@ -148,9 +148,10 @@ TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
     if (lights.lights()[i].index < 2) nearShare += lights.directSelectionProbability(i, reference);
   }
   // The far lamp's centroid is sqrt(18) m away at cos 3 / sqrt(18): 0.2^2 * cos / d^2 against
-  // 0.04 / 0.25 for the near one.
+  // 0.04 / 0.25 for the near one; a fifth of the choice is even over the four triangles.
   const double far = 0.04 * (3.0 / std::sqrt(18.0)) / 18.0, near = 0.04 / 0.25;
-  EXPECT_NEAR(nearShare, near / (near + far), 1e-3);
+  const double even = LightSampler::kEvenShare;
+  EXPECT_NEAR(nearShare, (1 - even) * near / (near + far) + even / 2, 1e-3);
   // Unbiased: the irradiance of a unit-radiance square of side 0.2 at 0.5 m plus the far one.
   const NextEventIrradiance e = estimateIrradiance(lights, reference, {0, 1, 0}, 3, 200000);
   EXPECT_EQ(e.failed, 0);
@@ -166,6 +167,32 @@ TEST(LightSampler, NextEventEstimationChoosesByIrradianceAtThePoint) {
         sum += cosine * cosine / d2 * (0.04 / (m * m));
       }
   EXPECT_NEAR(e.irradiance, sum, 0.003 * sum);
+}
+
+// A sun a thousand times stronger than a small lamp by the irradiance estimate (which knows
+// no visibility) still leaves the lamp the even share of the choice: where the sun is
+// shadowed the lamp's samples are not rare fireflies.
+TEST(LightSampler, AWeakLampKeepsItsEvenShareBesideTheSun) {
+  SceneDescription d;
+  const uint32_t lamp = addMaterial(d, emitter(Rgb(1.0f)));
+  addQuad(d, {0.01f, 1.0f, -0.01f}, {0.01f, 1.0f, 0.01f}, {-0.01f, 1.0f, 0.01f}, {-0.01f, 1.0f, -0.01f}, lamp, "lamp");
+  PunctualLight sun;
+  sun.kind = PunctualKind::Directional;
+  sun.direction = {0, -1, 0};
+  sun.intensity = Rgb(1000.0f);
+  d.lights = {sun};
+  const RenderScene scene(std::move(d));
+  const LightSampler lights(scene);
+  ASSERT_EQ(lights.lightCount(), 3u);
+  const Vec3 below{0, 0, 0};
+  double lampShare = 0;
+  for (uint32_t i = 0; i < 2; ++i) lampShare += lights.directSelectionProbability(i, below);
+  const double estimate = 4e-4 / (4e-4 + 1000);  // the lamp's share by the estimate alone
+  EXPECT_NEAR(lampShare, (1 - LightSampler::kEvenShare) * estimate + LightSampler::kEvenShare * 2 / 3, 1e-4);
+  EXPECT_NEAR(lampShare + lights.directSelectionProbability(2, below), 1.0, 1e-6);
+  // Above the lamp its back faces the point: the sun takes everything.
+  EXPECT_EQ(lights.directSelectionProbability(0, {0, 2, 0}), 0.0f);
+  EXPECT_NEAR(lights.directSelectionProbability(2, {0, 2, 0}), 1.0f, 1e-6f);
 }
 
 // A point light beside the Howell lamp: next-event estimation weighs both at the point (the
