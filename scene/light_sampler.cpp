@@ -126,7 +126,7 @@ LightSampler::LightSampler(const RenderScene& scene) : scene_(&scene) {
   }
 }
 
-float LightSampler::directWeights(Vec3 reference, float* weights) const {
+float LightSampler::directWeights(Vec3 reference, float* weights, size_t* reachingLights) const {
   // Triangles first (they come first in lights_): one branch-free loop over arrays, which
   // the compiler vectorizes; it runs at every next-event estimation.
   const TriangleTargets& t = triangleTargets_;
@@ -142,6 +142,7 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
   const float* __restrict doubleSided = t.doubleSided.data();
   float* __restrict out = weights;
   const float rx = reference.x, ry = reference.y, rz = reference.z;
+  uint32_t reachingTriangles = 0;
   for (size_t i = 0; i < triangles; ++i) {
     const float dx = rx - x[i], dy = ry - y[i], dz = rz - z[i];
     const float side = nx[i] * dx + ny[i] * dy + nz[i] * dz;  // its sign holds for the whole plane
@@ -152,9 +153,11 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
     const float w = estimate < cap[i] ? estimate : cap[i];
     const float reaches = float(side > 0.0f) + float(side < 0.0f) * doubleSided[i];
     out[i] = w * reaches;
+    reachingTriangles += uint32_t(out[i] > 0.0f);  // an integer sum: vectorized, exact
   }
   float sum = 0;  // in light order, after the vectorized loop
   for (size_t i = 0; i < triangles; ++i) sum += weights[i];
+  size_t reaching = reachingTriangles;
   for (size_t k = 0; k < punctualTargets_.size(); ++k) {
     const PunctualTarget& p = punctualTargets_[k];
     float w = p.strength;  // directional: E
@@ -168,44 +171,49 @@ float LightSampler::directWeights(Vec3 reference, float* weights) const {
     }
     weights[triangles + k] = std::isfinite(w) ? w : 0.0f;
     sum += weights[triangles + k];
+    reaching += weights[triangles + k] > 0.0f;
   }
-  if (!(sum > 0.0f)) return sum;
+  *reachingLights = reaching;
+  return sum;
+}
+
+float LightSampler::directProbability(float weight, float sum, size_t reaching) {
   // The estimate knows no visibility: a sun shining on the house outweighs a lamp a hundred
   // times even where the sun is shadowed, and there the lamp's rare samples are fireflies
   // (dust lit by a pendant lamp beside a sunbeam). A share spread evenly over the lights that
   // reach the point bounds every light's probability below by that share / their number.
-  size_t reaching = 0;
-  for (size_t i = 0; i < lights_.size(); ++i) reaching += weights[i] > 0.0f;
-  const float even = kEvenShare / float(reaching), scale = (1.0f - kEvenShare) / sum;
-  for (size_t i = 0; i < lights_.size(); ++i)
-    if (weights[i] > 0.0f) weights[i] = weights[i] * scale + even;
-  return 1.0f;
+  return weight > 0.0f ? (1.0f - kEvenShare) * weight / sum + kEvenShare / float(reaching) : 0.0f;
 }
 
 int LightSampler::chooseDirect(Vec3 reference, float u, float* probability) const {
   if (!weighted_) return chooseLight(u, probability);
   float weights[kMaxWeightedLights];
-  const float sum = directWeights(reference, weights);
+  size_t reaching = 0;
+  const float sum = directWeights(reference, weights, &reaching);
   if (!(sum > 0.0f)) return -1;
-  // The last light with weight takes what rounding leaves above the sum.
-  const float target = u * sum;
-  size_t chosen = 0;
+  // The even share: the k-th light that reaches the point; the rest by weight, the last light
+  // with weight taking what rounding leaves above the sum.
+  const bool even = u < kEvenShare;
+  const size_t k = std::min(reaching - 1, size_t(u / kEvenShare * float(reaching)));
+  const float target = (u - kEvenShare) / (1.0f - kEvenShare) * sum;
+  size_t chosen = 0, seen = 0;
   float below = 0;
   for (size_t i = 0; i < lights_.size(); ++i) {
     if (!(weights[i] > 0.0f)) continue;
     chosen = i;
-    if (target < below + weights[i]) break;
+    if (even ? seen++ == k : target < below + weights[i]) break;
     below += weights[i];
   }
-  *probability = weights[chosen] / sum;
+  *probability = directProbability(weights[chosen], sum, reaching);
   return int(chosen);
 }
 
 float LightSampler::directSelectionProbability(uint32_t light, Vec3 reference) const {
   if (!weighted_) return probability_[light];
   float weights[kMaxWeightedLights];
-  const float sum = directWeights(reference, weights);
-  return sum > 0.0f ? weights[light] / sum : 0.0f;
+  size_t reaching = 0;
+  const float sum = directWeights(reference, weights, &reaching);
+  return sum > 0.0f ? directProbability(weights[light], sum, reaching) : 0.0f;
 }
 
 float LightSampler::selectionProbability(uint32_t light) const { return probability_[light]; }
@@ -218,15 +226,19 @@ int LightSampler::chooseLight(float u, float* probability) const {
   return int(i);
 }
 
+DirectLightSample LightSampler::sampleDirectFrom(uint32_t light, Vec3 reference, Vec2 uPoint) const {
+  DirectLightSample s = lights_[light].kind == LightKind::Triangle ? sampleTriangle(light, reference, uPoint)
+                                                                  : samplePunctual(light, reference);
+  s.light = light;
+  return s;
+}
+
 DirectLightSample LightSampler::sampleDirect(Vec3 reference, float uLight, Vec2 uPoint) const {
   float choice = 0;
   const int light = chooseDirect(reference, uLight, &choice);
   if (light < 0) return {};
-  DirectLightSample s = lights_[size_t(light)].kind == LightKind::Triangle
-                            ? sampleTriangle(uint32_t(light), reference, uPoint)
-                            : samplePunctual(uint32_t(light), reference);
+  DirectLightSample s = sampleDirectFrom(uint32_t(light), reference, uPoint);
   s.pdf *= choice;
-  s.light = uint32_t(light);
   return s;
 }
 

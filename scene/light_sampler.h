@@ -82,6 +82,10 @@ class LightSampler {
   // no usable sample.
   DirectLightSample sampleDirect(Vec3 reference, float uLight, Vec2 uPoint) const;
 
+  // A point of one given light as sampleDirect would make it once that light is chosen (its
+  // pdf without the choice's probability).
+  DirectLightSample sampleDirectFrom(uint32_t light, Vec3 reference, Vec2 uPoint) const;
+
   // Solid-angle pdf with which sampleDirect from `reference` produces the direction
   // towards `lightPoint` on emissive triangle `triangle` (0 if it does not emit).
   float pdfDirect(uint32_t triangle, Vec3 reference, Vec3 lightPoint) const;
@@ -109,9 +113,11 @@ class LightSampler {
   // (unoccluded): triangle L A |cos_light| / d^2 from its centroid (at most L 2 pi), point
   // and spot I falloff / d^2, directional E, all luminance. Zero exactly where the light
   // cannot reach the point: behind a one-sided emitter's plane, outside a spot's cone.
-  // Returns the sum (1 once the even share is mixed in, 0 when no light reaches the point);
-  // `weights` holds lightCount() values (<= kMaxWeightedLights).
-  float directWeights(Vec3 reference, float* weights) const;
+  // Returns the sum; `weights` holds lightCount() values (<= kMaxWeightedLights), and
+  // *reachingLights the number of them above zero.
+  float directWeights(Vec3 reference, float* weights, size_t* reachingLights) const;
+  // The probability of choosing a light of `weight`: the weights' share mixed with kEvenShare.
+  static float directProbability(float weight, float sum, size_t reaching);
   int chooseDirect(Vec3 reference, float u, float* probability) const;
   DirectLightSample sampleTriangle(uint32_t light, Vec3 reference, Vec2 uPoint) const;
   Vec3 vertex(uint32_t triangle, int corner) const;
