@@ -5,6 +5,7 @@
 #include "core/pixel_sampler.h"
 #include "core/sampling.h"
 #include "materials/bsdf.h"
+#include "media/equiangular.h"
 
 namespace twopass {
 namespace {
@@ -20,7 +21,50 @@ Rgb singleScatteringAlbedo(const HomogeneousMedium& medium) {
 PathTracer::PathTracer(const RenderScene& scene, const LightSampler& lights, const PinholeCamera& camera,
                        const PathTracerSettings& settings)
     : scene_(scene), lights_(lights), camera_(camera), settings_(settings), media_(scene),
-      cameraMedia_(media_.stackAt(camera.position())) {}
+      cameraMedia_(media_.stackAt(camera.position())) {
+  if (!media_.any()) return;
+  for (uint32_t i = 0; i < lights.lightCount(); ++i) {
+    const LightKind kind = lights.lights()[i].kind;
+    if (kind == LightKind::Point || kind == LightKind::Spot) pointLights_.push_back(i);
+  }
+}
+
+float PathTracer::collisionWeight(const Collision& c, Rgb channelPdfs, uint32_t light, float choice) const {
+  const LightKind kind = lights_.lights()[light].kind;
+  if (kind != LightKind::Point && kind != LightKind::Spot) return 1.0f;
+  const Vec3 position = scene_.description().lights[lights_.lights()[light].index].position;
+  const EquiangularFrame frame(c.origin, c.direction, position, c.segment.begin, c.segment.end);
+  const float nextEvent = meanOf(channelPdfs) * c.heroDensity * choice;
+  const float equiangular = c.prefixRatio * frame.density(c.t) / float(pointLights_.size());
+  return nextEvent / (nextEvent + equiangular);
+}
+
+Rgb PathTracer::equiangularDirect(const Ray& ray, const MediumSegment& segment, MediumIndex medium,
+                                  const MediumStack& media, Rgb prefixPdfs, Vec2 u, uint32_t& rays) const {
+  const size_t count = pointLights_.size();
+  const uint32_t light = pointLights_[std::min(count - 1, size_t(u.x * float(count)))];
+  const float choice = 1.0f / float(count);
+  const Vec3 position = scene_.description().lights[lights_.lights()[light].index].position;
+  const EquiangularFrame frame(ray.origin, ray.direction, position, segment.begin, segment.end);
+  float pdf = 0;
+  const float t = std::clamp(frame.sample(u.y, &pdf), segment.begin, segment.end);
+  if (!(pdf > 0.0f)) return Rgb(0.0f);
+  const Vec3 point = ray.origin + ray.direction * t;
+  const DirectLightSample sample = lights_.sampleDirectFrom(light, point, Vec2{0.0f, 0.0f});
+  if (isBlack(sample.radiance)) return Rgb(0.0f);
+  const HomogeneousMedium& coefficients = media_.medium(medium);
+  const Rgb tr = media_.model(medium).transmittance(t - segment.begin);
+  // Both strategies' densities of this distance and light, relative to the path's hero
+  // density before the segment (free flights: the mean over channels of the path's ratios
+  // times each channel's density; equiangular: the mean ratio times its own density).
+  const float nextEvent = meanOf(prefixPdfs * coefficients.sigmaT() * tr) * lights_.directSelectionProbability(light, point);
+  const float equiangular = meanOf(prefixPdfs) * pdf * choice;
+  const float weight = equiangular / (equiangular + nextEvent);
+  const Rgb visible = media_.transmittance(shadowRayTowards(scene_, lights_, point, sample), media, rays);
+  if (isBlack(visible)) return Rgb(0.0f);
+  const float phase = media_.model(medium).phase(-ray.direction, sample.direction);
+  return tr * coefficients.sigmaS * visible * sample.radiance * (phase * weight / (pdf * choice));
+}
 
 template <bool kMedia>
 PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
@@ -48,10 +92,10 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
   const bool useNextEvent = settings_.lightStrategy != LightStrategy::ScatteringOnly;
   const bool useScatteringHits = settings_.lightStrategy != LightStrategy::NextEventOnly;
 
-  const auto addLight = [&](Rgb light) {
+  const auto addLight = [&](Rgb light, bool fromMedium = false) {
     if constexpr (kMedia) {
       light /= meanOf(channelPdfs);
-      if (volumePath) out.volume += light;
+      if (volumePath || (fromMedium && !albedoDone)) out.volume += light;
     }
     out.radiance += light;
   };
@@ -87,8 +131,7 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
     if constexpr (kMedia) {
       // To the next visible surface: a free flight through the medium of each segment,
       // index-matched boundaries crossed as if absent. A collision makes a medium vertex.
-      MediumIndex collisionMedium = kVacuum;
-      Vec3 collision;
+      Collision collision;
       for (int crossing = 0;; ++crossing) {
         const MediumIndex medium = media.current();
         const float uFlight = sampler.next1D();
@@ -98,12 +141,20 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
           if (media_.absorbsOnly(medium)) {
             throughput *= media_.model(medium).transmittance(length);
           } else {
+            if (!pointLights_.empty()) {
+              const Vec2 uEquiangular = sampler.next2D();
+              if (useNextEvent && depth < settings_.maxDepth)
+                addLight(throughput * equiangularDirect(ray, inside, medium, media, channelPdfs, uEquiangular, out.rays),
+                         true);
+            }
+            const float prefixRatio = meanOf(channelPdfs);
             const FreeFlight flight = media_.model(medium).sampleFreeFlight(length, uFlight, heroChannel);
             throughput *= flight.weight;
             channelPdfs *= flight.pdfRatio;
             if (flight.scattered) {
-              collisionMedium = medium;
-              collision = ray.origin + ray.direction * (inside.begin + flight.distance);
+              const float sigma = media_.medium(medium).sigmaT()[heroChannel];
+              collision = {ray.origin, ray.direction, inside, medium, ray.origin + ray.direction * (inside.begin + flight.distance),
+                           inside.begin + flight.distance, sigma * std::exp(-sigma * flight.distance), prefixRatio};
               travelled += inside.begin + flight.distance;
               break;
             }
@@ -121,15 +172,15 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         hit = scene_.intersect(ray);
       }
 
-      if (collisionMedium != kVacuum) {
+      if (collision.medium != kVacuum) {
         if (depth == 0) {
           out.hitSomething = true;
           out.depth = travelled;
         }
         const Vec3 wo = -ray.direction;
-        const HomogeneousMediumModel& model = media_.model(collisionMedium);
+        const HomogeneousMediumModel& model = media_.model(collision.medium);
         if (!albedoDone) {
-          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collisionMedium));
+          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collision.medium));
           albedoDone = true;
           volumePath = true;
         }
@@ -138,12 +189,15 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         const Vec2 uChoices = sampler.next2D();
         const Vec2 uLightPoint = sampler.next2D();
         if (useNextEvent && lights_.lightCount() > 0) {
-          const DirectLightSample light = lights_.sampleDirect(collision, uChoices.x, uLightPoint);
+          const DirectLightSample light = lights_.sampleDirect(collision.point, uChoices.x, uLightPoint);
           if (light.pdf > 0.0f && !isBlack(light.radiance)) {
             const float phase = model.phase(wo, light.direction);
-            const Rgb visible = media_.transmittance(shadowRayTowards(scene_, lights_, collision, light), media, out.rays);
+            const Rgb visible =
+                media_.transmittance(shadowRayTowards(scene_, lights_, collision.point, light), media, out.rays);
             if (!isBlack(visible)) {
-              const float weight = light.isDelta || !useScatteringHits ? 1.0f : powerHeuristic(light.pdf, phase);
+              const float weight = light.isDelta ? collisionWeight(collision, channelPdfs, light.light, light.pdf)
+                                   : !useScatteringHits ? 1.0f
+                                                        : powerHeuristic(light.pdf, phase);
               addLight(throughput * visible * light.radiance * (phase * weight / light.pdf));
             }
           }
@@ -152,8 +206,8 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         const Vec3 wi = model.samplePhase(wo, sampler.next2D(), &pdf);  // weight phase / pdf = 1
         afterSpecular = false;
         previousPdf = pdf;
-        previousPosition = collision;
-        ray = Ray{collision, wi};
+        previousPosition = collision.point;
+        ray = Ray{collision.point, wi};
         if (!survivesRoulette(depth)) break;
         continue;
       }

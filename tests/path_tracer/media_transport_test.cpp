@@ -116,37 +116,39 @@ TEST(PathMedia, AVolumetricFurnaceIsUniform) {
   }
 }
 
-// Single scattering (depth 1) from a point light at the origin in a box of medium, along
-// camera rays passing it: the integral over s of T(s) sigma_s p(theta) I T(r) / r^2,
-// evaluated by Simpson's rule.
+// Single scattering (depth 1) from a point light at the origin in a box of medium, along a
+// camera ray: the integral over s of T(s) sigma_s p(theta) I T(r) / r^2. Substituting
+// s = closest + h tan(phi) (h the ray's distance from the light) turns ds / r^2 into
+// dphi / h, so Simpson's rule over phi is accurate however closely the ray passes the light.
 Rgb singleScattering(const Ray& ray, const HomogeneousMedium& medium, float halfSize) {
-  float exit = kInfinity;
+  double exit = kInfinity;
   for (int axis = 0; axis < 3; ++axis) {
     const float d = ray.direction[axis];
-    if (d != 0.0f) exit = std::min(exit, ((d > 0 ? halfSize : -halfSize) - ray.origin[axis]) / d);
+    if (d != 0.0f) exit = std::min(exit, double(((d > 0 ? halfSize : -halfSize) - ray.origin[axis]) / d));
   }
+  const Vec3 o = ray.origin, d = ray.direction;
+  const double closest = -dot(o, d);
+  const double h = length(o + d * float(closest));
+  const double phi0 = std::atan2(-closest, h), phi1 = std::atan2(exit - closest, h);
   const double g = medium.g;
   const Rgb sigmaT = medium.sigmaT();
-  const auto integrand = [&](double s, double* value) {
-    const Vec3 p = ray.origin + ray.direction * float(s);
-    const double r = length(p);
-    const double cosTheta = -dot(p, ray.direction) / r;  // light travels p / r, then -direction
-    const double hg = (1 - g * g) / (4 * kPi * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
-    for (int c = 0; c < 3; ++c) value[c] = std::exp(-sigmaT[c] * (s + r)) * medium.sigmaS[c] * hg / (r * r);
-  };
-  // The rays pass the light at 0.25 m or more: intervals of 2 cm resolve its peak (Simpson's
-  // error there is below 1e-4 relative).
   const int intervals = 400;
-  const double h = exit / intervals;
-  double sum[3] = {0, 0, 0}, value[3];
+  const double step = (phi1 - phi0) / intervals;
+  double sum[3] = {0, 0, 0};
   for (int i = 0; i <= intervals; ++i) {
-    integrand(i * h, value);
-    const double weight = i == 0 || i == intervals ? 1 : (i % 2 ? 4 : 2);
-    for (int c = 0; c < 3; ++c) sum[c] += weight * value[c];
+    const double phi = phi0 + i * step, s = closest + h * std::tan(phi);
+    const double px = o.x + d.x * s, py = o.y + d.y * s, pz = o.z + d.z * s;
+    const double r = std::sqrt(px * px + py * py + pz * pz);
+    const double cosTheta = -(px * d.x + py * d.y + pz * d.z) / r;  // light travels p / r, then -d
+    const double hg = (1 - g * g) / (4 * kPi * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
+    const double weight = (i == 0 || i == intervals ? 1 : (i % 2 ? 4 : 2)) * step / 3;
+    for (int c = 0; c < 3; ++c) sum[c] += weight * std::exp(-sigmaT[c] * (s + r)) * medium.sigmaS[c] * hg / h;
   }
-  return {float(sum[0] * h / 3), float(sum[1] * h / 3), float(sum[2] * h / 3)};
+  return {float(sum[0]), float(sum[1]), float(sum[2])};
 }
 
+// Rays passing the light at 0.25 to 0.55 m, and (a wider view) down to a few millimetres,
+// where free-flight distances alone leave fireflies and equiangular sampling does not.
 TEST(PathMedia, SingleScatteringFromAPointLightMatchesQuadrature) {
   const HomogeneousMedium haze = homogeneous("haze", Rgb(0.02f, 0.05f, 0.1f), Rgb(0.1f, 0.2f, 0.3f), 0.5f);
   const float halfSize = 4.0f;
@@ -157,27 +159,29 @@ TEST(PathMedia, SingleScatteringFromAPointLightMatchesQuadrature) {
   light.intensity = Rgb(1.0f);
   description.lights.push_back(light);
   const RenderScene scene(std::move(description));
-  // From inside the medium (found, not assumed), rays passing the light at 0.25 to 0.55 m.
-  const Camera camera = lookAt({-3, 0.4f, 0}, {1, 0, 0}, {0, 1, 0}, 0.1f);
-  double difference[3] = {0, 0, 0}, squares[3] = {0, 0, 0}, reference[3] = {0, 0, 0};
-  int n = 0;
-  estimatePixels(scene, camera, tiny(6, 4, 1), 2048, [&](const PathSample& sample, const Ray& ray) {
-    EXPECT_EQ(sample.volume, sample.radiance);  // all of it is light scattered in the medium
-
-    const Rgb quadrature = singleScattering(ray, haze, halfSize);
+  for (const float fov : {0.1f, 0.35f}) {
+    // From inside the medium (found, not assumed).
+    const Camera camera = lookAt({-3, 0.4f, 0}, {1, 0, 0}, {0, 1, 0}, fov);
+    double difference[3] = {0, 0, 0}, squares[3] = {0, 0, 0}, reference[3] = {0, 0, 0};
+    int n = 0;
+    estimatePixels(scene, camera, tiny(6, 4, 1), 1024, [&](const PathSample& sample, const Ray& ray) {
+      EXPECT_EQ(sample.volume, sample.radiance);  // all of it is light scattered in the medium
+      const Rgb quadrature = singleScattering(ray, haze, halfSize);
+      for (int c = 0; c < 3; ++c) {
+        const double error = double(sample.radiance[c]) - quadrature[c];
+        difference[c] += error;
+        squares[c] += error * error;
+        reference[c] += quadrature[c];
+      }
+      ++n;
+    });
     for (int c = 0; c < 3; ++c) {
-      const double q = quadrature[c];
-      difference[c] += sample.radiance[c] - q;
-      squares[c] += (sample.radiance[c] - q) * (sample.radiance[c] - q);
-      reference[c] += q;
+      const double bias = difference[c] / n, standardError = std::sqrt((squares[c] / n - bias * bias) / (n - 1));
+      EXPECT_LT(std::fabs(bias), 4.0 * standardError) << "fov " << fov << " channel " << c;
+      // The power to see a bias of 6% (without equiangular sampling the wide view's standard
+      // error was 30% of the answer: rare collisions near the light).
+      EXPECT_LT(standardError, 0.015 * reference[c] / n) << "fov " << fov << " channel " << c;
     }
-    ++n;
-  });
-  for (int c = 0; c < 3; ++c) {
-    const double bias = difference[c] / n, standardError = std::sqrt((squares[c] / n - bias * bias) / (n - 1));
-    EXPECT_LT(std::fabs(bias), 4.0 * standardError) << c << ": reference " << reference[c] / n;
-
-    EXPECT_LT(standardError, 0.01 * reference[c] / n) << c;  // it would see a bias of 4%
   }
 }
 
