@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "pass1_hmcr/active_sets.h"
+#include "pass1_hmcr/incremental_plan.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
@@ -385,8 +386,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   Phase phase = Phase::Incremental;
   double unshotPower = stats.emittedPower;
   double reflectedSoFar = 0;  // power diffuse surfaces have reflected in the incremental steps
-  double regularWeight = 0;
-  double lastIterationSeconds = 0;
+  double regularWeight = 0, lastIterationSeconds = 0;
+  IncrementalPlanner plan(h, used, perIteration);
   std::vector<ParticleRecord> records;
   std::vector<LinkDeposit> deposits;
   for (uint32_t iteration = 0; iteration < used.maxIterations; ++iteration) {
@@ -401,10 +402,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     if (phase == Phase::Regular && used.convergence > 0 && stats.relativeStandardError > 0 &&
         stats.relativeStandardError < used.convergence)
       break;
-    uint64_t count = perIteration;
-    if (phase == Phase::Incremental && iteration > 0)
-      count = std::max<uint64_t>(std::max<uint64_t>(perIteration / 50, 1000),
-                                 uint64_t(double(perIteration) * unshotPower / stats.emittedPower));
+    uint64_t count = phase == Phase::Regular ? perIteration
+                     : plan.nextStep(iteration, stats.particles, unshotPower / stats.emittedPower,
+                                     reflectedSoFar / stats.emittedPower);
     if (used.particles > 0) count = std::min<uint64_t>(count, used.particles - stats.particles);
     if (count == 0) break;
 
@@ -454,6 +454,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
       ++stats.incrementalIterations;
       stats.escapedPower += escaped_;
       stats.absorbedPower += absorbedSpecular_ + absorbedDiffuse_;
+      plan.observe(stats.incrementalIterations, unshotPower / stats.emittedPower, reflected_ / stats.emittedPower);
       unshotPower = reflected_;
       reflectedSoFar += reflected_;
       stats.unshotPower = unshotPower;
@@ -481,6 +482,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
       onIteration(sol_, stats.iterations);
     }
   }
+  stats.unshotDecay = plan.decay();  // and, unfinished, what finishing would take:
+  if (phase == Phase::Incremental) plan.report(stats, stats.unshotFraction, reflectedSoFar / stats.emittedPower);
   stats.seconds = elapsed();
   sol_.prepareQueries();
 }

@@ -34,11 +34,21 @@ struct Pass1Settings {
   float minAreaFraction = 1e-6f;  // of the total diffuse surface area
   uint64_t seed = 1;
 
-  // Particles per regular iteration (incremental steps take a share proportional to
-  // their unshot power, at least a fiftieth of this). 0: particles / 8, at least 10,000;
-  // without a particle budget, timedParticlesPerIteration (at least 1,000), and at least the
-  // patch count where timedIterationsCoverPatches (one particle per patch and iteration).
+  // Particles per regular iteration. 0: particles / 8, at least 10,000; without a particle
+  // budget, timedParticlesPerIteration (at least 1,000), and at least the patch count where
+  // timedIterationsCoverPatches (one particle per patch and iteration). Incremental steps
+  // shoot in proportion to their unshot power (at least 1,000 and a fiftieth of their
+  // scale), at most this many for all the emitted power; with a particle budget, fewer where
+  // the steps the albedo needs to reach incrementalUnshotFraction would not fit in
+  // incrementalParticleShare of it (pass1_hmcr/incremental_plan.h).
   uint64_t particlesPerIteration = 0;
+  // At most this share of a particle budget for the incremental phase (all of it only when its
+  // smallest steps do not fit): the rest, two regular steps of the default size, averages
+  // noise. Per particle both phases are worth about the same, but the incremental phase's
+  // later, weak steps deposit coarsely while regular steps (bright sources) deposit finely:
+  // at 0.5 the closed furnace of tests/pass1/radiosity_test.cpp (rho 0.9, eps 5e-3, 3M)
+  // had its corner leaves 34-36% high over six seeds, at 0.75 27-29% as before this plan.
+  double incrementalParticleShare = 0.75;
   uint64_t timedParticlesPerIteration = 200'000;
   bool timedIterationsCoverPatches = true;
   // Incremental (progressive) steps until the unshot power is below this fraction of the
@@ -48,7 +58,9 @@ struct Pass1Settings {
   // light left unshot stays missing from the regular average, and at 1% `final` was dark.
   // Measured: bench/SPEED_ACCURACY.md, "Pass1Settings::incrementalUnshotFraction".
   double incrementalUnshotFraction = 0.001;
-  uint32_t maxIterations = 200;
+  // All iterations, incremental ones included: enough for the incremental phase up to
+  // albedo 0.99 (ln(0.001) / ln(0.99) = 687 steps; 0.95: 135, 0.9: 66).
+  uint32_t maxIterations = 1000;
 
   int maxSpecularDepth = 16;  // mirror / glass bounces a particle may take
   bool useClusters = true;    // clusters above the patches (receive and shoot through them)

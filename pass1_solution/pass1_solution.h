@@ -33,6 +33,15 @@ struct Pass1Statistics {
   double unshotFraction = 0;  // of the emitted power, at the end
   double relativeStandardError = 0;  // per-element error estimate, optimistic (Pass1Settings::convergence); 0 if no regular phase
   uint64_t linksMergedIntoParents = 0;
+  // The incremental phase's plan (pass1_hmcr/incremental_plan.h); not kept in the solution
+  // file (0 after loading one). unshotDecay: the factor by which an incremental step was
+  // last seen (or, before two steps, assumed) to multiply the unshot power, about the mean
+  // albedo the light meets. When the phase did not finish: the steps it still needed, their
+  // particles at its last scale, and the smallest particle budget that would finish it.
+  double unshotDecay = 0;
+  uint32_t incrementalIterationsLeft = 0;
+  uint64_t incrementalParticlesLeft = 0;
+  uint64_t incrementalMinimumParticles = 0;
 };
 
 // Corner values for smooth shading, per leaf (3 or 4 slots from offset[leaf]): reflected

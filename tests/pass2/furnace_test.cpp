@@ -91,10 +91,12 @@ TEST(Pass2FurnaceRouletteControl, GuidedStaysUnbiasedWhenPassOneIsWrong) {
   const double expected = 1.0 / (1.0 - rho);
   double means[2];
   for (int on = 0; on < 2; ++on) {
-    Pass2Settings settings = pass2test::pass2Settings(GatherMode::Guided, 24, 16, 64);
+    Pass2Settings settings = pass2test::pass2Settings(GatherMode::Guided, 24, 16, 192);
     settings.rouletteControlVariate = on != 0;
     means[on] = pass2test::layerMean(pass2test::renderPass2(scene, solution, camera, settings).image);
-    // Noise only: the spread of the mean over seeds is about 0.4% at 64 spp.
+    // Noise only: the spread of the mean over render and pass-1 seeds (with the control
+    // variate) is 0.3% at 192 spp; at 64 spp it was 0.7%, not the 0.4% once written here, and
+    // the tolerance below only 2 sigma (a pass 1 planned differently, issue 22, drew -1.6%).
     EXPECT_NEAR(means[on], expected, 0.015 * expected) << (on ? "with" : "without") << " the control variate";
   }
   std::printf("guided with a 3x pass 1: %.4f without, %.4f with the control variate (expected %.4f)\n", means[0],
