@@ -1,5 +1,7 @@
 #include "render/two_pass_budget.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace twopass {
@@ -21,20 +23,57 @@ Pass1Settings pass1SettingsFor(const Pass1Request& request, uint64_t seed, doubl
   return settings;
 }
 
+namespace {
+
+// 123456 -> 130000: a count to suggest.
+uint64_t roundUpTwoDigits(double value) {
+  double unit = 1;
+  while (value / unit >= 100) unit *= 10;
+  return uint64_t(std::ceil(value / unit) * unit);
+}
+
+}  // namespace
+
 std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupted) {
   const Pass1Statistics& s = solution.statistics;
-  if (!(s.unshotFraction >= solution.settings.incrementalUnshotFraction)) return {};
+  const Pass1Settings& used = solution.settings;
+  if (!(s.unshotFraction >= used.incrementalUnshotFraction)) return {};
   std::ostringstream message;
   message.precision(3);
-  // A particle budget can run out before the incremental phase ends too (--particles).
-  const bool byParticles = solution.settings.particles > 0 && s.particles >= solution.settings.particles;
-  message << "pass 1 stopped "
-          << (interrupted ? "(interrupted)" : byParticles ? "by its particle budget" : "by its time budget") << " after "
-          << s.iterations << " iterations with " << 100 * s.unshotFraction
+  // Which limit ended it (a particle budget can run out before the incremental phase ends too).
+  const bool byParticles = used.particles > 0 && s.particles >= used.particles;
+  const bool byIterations = !byParticles && s.iterations >= used.maxIterations;
+  const char* limit = interrupted    ? "(interrupted)"
+                      : byParticles  ? "by its particle budget"
+                      : byIterations ? "at its iteration limit"
+                                     : "by its time budget";
+  message << "pass 1 stopped " << limit << " after " << s.iterations << " iterations with " << 100 * s.unshotFraction
           << "% of the emitted power not yet distributed (the incremental phase goes on to "
-          << 100 * solution.settings.incrementalUnshotFraction
-          << "%): the first pass lacks that light and 'final' comes out darker; give more --time, a "
-             "larger --pass1-share, or --particles";
+          << 100 * used.incrementalUnshotFraction << "%): the first pass lacks that light and 'final' comes out darker";
+  if (s.incrementalIterationsLeft == 0) return message.str();  // a loaded solution: no plan
+  // What would finish it: the steps follow from the albedo, not the budget (incremental_plan.h).
+  message << ". Each incremental step leaves about " << s.unshotDecay
+          << " of the unshot power (the mean albedo the light meets), so the phase needs about "
+          << s.incrementalIterationsLeft << " more steps";
+  if (byIterations) {
+    message << ", past the limit of " << used.maxIterations << " iterations";
+  } else if (interrupted) {
+    message << " and " << s.incrementalParticlesLeft << " particles";
+  } else if (byParticles) {
+    // The phase takes its share of a budget that holds its steps (more particles per step
+    // only where they fit), else all of it: a budget that holds the smallest steps in its
+    // share finishes it with room for regular steps.
+    const double share = std::clamp(used.incrementalParticleShare, 0.01, 1.0);
+    const double needed = std::max(2.0 * double(used.particles), double(s.incrementalMinimumParticles) / share);
+    message << " (" << s.incrementalIterations + s.incrementalIterationsLeft << " in all), at least "
+            << s.incrementalMinimumParticles << " particles: give --particles " << roundUpTwoDigits(needed)
+            << " or more";
+  } else {
+    const double rate = s.seconds > 0 ? double(s.particles) / s.seconds : 0;
+    message << " and " << s.incrementalParticlesLeft << " particles";
+    if (rate > 0) message << " (about " << double(s.incrementalParticlesLeft) / rate << " s more at this run's rate)";
+    message << ": give more --time (final and guided: or a larger --pass1-share)";
+  }
   return message.str();
 }
 

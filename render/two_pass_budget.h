@@ -32,9 +32,11 @@ Pass1Settings pass1SettingsFor(const Pass1Request& request, uint64_t seed, doubl
                                double incrementalTimeBudgetSeconds = 0,
                                std::optional<GatherMode> gather = std::nullopt);
 
-// A warning for a pass 1 that stopped (time budget, particle budget or cancellation) before
-// its incremental phase brought the unshot power under its threshold: the solution lacks that
-// light. Empty when it finished.
+// A warning for a pass 1 that stopped (time budget, particle budget, iteration limit or
+// cancellation) before its incremental phase brought the unshot power under its threshold:
+// the solution lacks that light. It says what would finish it: the steps still needed (from
+// the decay of the unshot power, about the albedo) and a particle budget or time that holds
+// them. Empty when it finished.
 std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupted);
 
 }  // namespace twopass

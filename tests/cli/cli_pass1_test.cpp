@@ -77,5 +77,25 @@ TEST(CliPass1, PassOneCutShortByTheTimeBudgetWarns) {
   EXPECT_EQ(solved.err.find("warning: pass 1 stopped"), std::string::npos) << solved.err;
 }
 
+// A particle budget too small for the steps a bright room needs (albedo 0.95: 135 steps of
+// at least 1,000 particles) says so and names a budget that finishes; that budget does.
+TEST(CliPass1, PassOneCutShortByTheParticleBudgetNamesABudgetThatFinishes) {
+  const auto dir = freshTestDir("pass1-bright");
+  const auto room = fs::path(TWOPASS_SOURCE_DIR) / "scenes" / "stress" / "high-albedo" / "high-albedo.gltf";
+  const CommandResult cut = runTwopass("pass1 '" + room.string() + "' --particles 20000 -o short.tp1 -q", dir);
+  ASSERT_EQ(cut.exitCode, 0) << cut.err;
+  EXPECT_NE(cut.err.find("warning: pass 1 stopped by its particle budget"), std::string::npos) << cut.err;
+  EXPECT_NE(cut.err.find("leaves about 0.95 of the unshot power"), std::string::npos) << cut.err;
+  const std::string advice = "give --particles ";
+  const size_t at = cut.err.find(advice);
+  ASSERT_NE(at, std::string::npos) << cut.err;
+  const uint64_t suggested = std::stoull(cut.err.substr(at + advice.size()));
+  EXPECT_GE(suggested, 135'000u);
+  const CommandResult finished =
+      runTwopass("pass1 '" + room.string() + "' --particles " + std::to_string(suggested) + " -o room.tp1 -q", dir);
+  ASSERT_EQ(finished.exitCode, 0) << finished.err;
+  EXPECT_EQ(finished.err.find("warning: pass 1 stopped"), std::string::npos) << finished.err;
+}
+
 }  // namespace
 }  // namespace twopass::test
