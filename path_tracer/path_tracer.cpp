@@ -5,7 +5,6 @@
 #include "core/pixel_sampler.h"
 #include "core/sampling.h"
 #include "materials/bsdf.h"
-#include "media/equiangular.h"
 
 namespace twopass {
 namespace {
@@ -21,50 +20,7 @@ Rgb singleScatteringAlbedo(const HomogeneousMedium& medium) {
 PathTracer::PathTracer(const RenderScene& scene, const LightSampler& lights, const PinholeCamera& camera,
                        const PathTracerSettings& settings)
     : scene_(scene), lights_(lights), camera_(camera), settings_(settings), media_(scene),
-      cameraMedia_(media_.stackAt(camera.position())) {
-  if (!media_.any()) return;
-  for (uint32_t i = 0; i < lights.lightCount(); ++i) {
-    const LightKind kind = lights.lights()[i].kind;
-    if (kind == LightKind::Point || kind == LightKind::Spot) pointLights_.push_back(i);
-  }
-}
-
-float PathTracer::collisionWeight(const Collision& c, Rgb channelPdfs, uint32_t light, float choice) const {
-  const LightKind kind = lights_.lights()[light].kind;
-  if (kind != LightKind::Point && kind != LightKind::Spot) return 1.0f;
-  const Vec3 position = scene_.description().lights[lights_.lights()[light].index].position;
-  const EquiangularFrame frame(c.origin, c.direction, position, c.segment.begin, c.segment.end);
-  const float nextEvent = meanOf(channelPdfs) * c.heroDensity * choice;
-  const float equiangular = c.prefixRatio * frame.density(c.t) / float(pointLights_.size());
-  return nextEvent / (nextEvent + equiangular);
-}
-
-Rgb PathTracer::equiangularDirect(const Ray& ray, const MediumSegment& segment, MediumIndex medium,
-                                  const MediumStack& media, Rgb prefixPdfs, Vec2 u, uint32_t& rays) const {
-  const size_t count = pointLights_.size();
-  const uint32_t light = pointLights_[std::min(count - 1, size_t(u.x * float(count)))];
-  const float choice = 1.0f / float(count);
-  const Vec3 position = scene_.description().lights[lights_.lights()[light].index].position;
-  const EquiangularFrame frame(ray.origin, ray.direction, position, segment.begin, segment.end);
-  float pdf = 0;
-  const float t = std::clamp(frame.sample(u.y, &pdf), segment.begin, segment.end);
-  if (!(pdf > 0.0f)) return Rgb(0.0f);
-  const Vec3 point = ray.origin + ray.direction * t;
-  const DirectLightSample sample = lights_.sampleDirectFrom(light, point, Vec2{0.0f, 0.0f});
-  if (isBlack(sample.radiance)) return Rgb(0.0f);
-  const HomogeneousMedium& coefficients = media_.medium(medium);
-  const Rgb tr = media_.model(medium).transmittance(t - segment.begin);
-  // Both strategies' densities of this distance and light, relative to the path's hero
-  // density before the segment (free flights: the mean over channels of the path's ratios
-  // times each channel's density; equiangular: the mean ratio times its own density).
-  const float nextEvent = meanOf(prefixPdfs * coefficients.sigmaT() * tr) * lights_.directSelectionProbability(light, point);
-  const float equiangular = meanOf(prefixPdfs) * pdf * choice;
-  const float weight = equiangular / (equiangular + nextEvent);
-  const Rgb visible = media_.transmittance(shadowRayTowards(scene_, lights_, point, sample), media, rays);
-  if (isBlack(visible)) return Rgb(0.0f);
-  const float phase = media_.model(medium).phase(-ray.direction, sample.direction);
-  return tr * coefficients.sigmaS * visible * sample.radiance * (phase * weight / (pdf * choice));
-}
+      cameraMedia_(media_.stackAt(camera.position())), mediumDirect_(scene, lights, media_) {}
 
 template <bool kMedia>
 PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
@@ -101,14 +57,21 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
   };
   // Emission the path reaches: after a non-specular vertex, next-event estimation could have
   // produced this point too, so it is weighted by MIS.
+  [[maybe_unused]] Collision previousCollision;  // the last vertex, when it was in a medium
   const auto addEmission = [&](const SurfacePoint& point, Vec3 wo) {
     const Rgb emitted = lights_.emittedRadiance(point.triangle, wo);
     if (isBlack(emitted)) return;
     float weight = 1.0f;
     if (!afterSpecular) {
       if (!useScatteringHits) return;
-      if (useNextEvent)
-        weight = powerHeuristic(previousPdf, lights_.pdfDirect(point.triangle, previousPosition, point.position));
+      if (useNextEvent) {
+        const float lightPdf = lights_.pdfDirect(point.triangle, previousPosition, point.position);
+        weight = powerHeuristic(previousPdf, lightPdf);
+        if constexpr (kMedia) {
+          if (previousCollision.view.medium != kVacuum)
+            weight = mediumDirect_.phaseHitWeight(previousCollision.view, previousCollision.t, previousPdf, lightPdf);
+        }
+      }
     }
     addLight(throughput * emitted * weight);
   };
@@ -141,21 +104,23 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
           if (media_.absorbsOnly(medium)) {
             throughput *= media_.model(medium).transmittance(length);
           } else {
-            if (!pointLights_.empty()) {
-              const Vec2 uEquiangular = sampler.next2D();
-              if (useNextEvent && depth < settings_.maxDepth)
-                addLight(throughput * equiangularDirect(ray, inside, medium, media, channelPdfs, uEquiangular, out.rays),
-                         true);
+            // The segment's own direct-light strategies (forced distance, equiangular), from
+            // the throughput and ratios before its free flight.
+            const MediumSegmentView view = mediumDirect_.view(ray, inside, medium, channelPdfs, !albedoDone);
+            const Vec2 uForced = sampler.next2D(), uForcedPoint = sampler.next2D();
+            const Vec2 uEquiangular = sampler.next2D();
+            if (useNextEvent && depth < settings_.maxDepth) {
+              addLight(throughput * mediumDirect_.forced(view, uForced, uForcedPoint, media, useScatteringHits, out.rays),
+                       true);
+              addLight(throughput * mediumDirect_.equiangular(view, uEquiangular, media, out.rays), true);
             }
-            const float prefixRatio = meanOf(channelPdfs);
             const FreeFlight flight = media_.model(medium).sampleFreeFlight(length, uFlight, heroChannel);
             throughput *= flight.weight;
             channelPdfs *= flight.pdfRatio;
             if (flight.scattered) {
-              const float sigma = media_.medium(medium).sigmaT()[heroChannel];
-              collision = {ray.origin, ray.direction, inside, medium, ray.origin + ray.direction * (inside.begin + flight.distance),
-                           inside.begin + flight.distance, sigma * std::exp(-sigma * flight.distance), prefixRatio};
-              travelled += inside.begin + flight.distance;
+              const float t = inside.begin + flight.distance;
+              collision = {view, t, ray.origin + ray.direction * t};
+              travelled += t;
               break;
             }
           }
@@ -172,15 +137,15 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         hit = scene_.intersect(ray);
       }
 
-      if (collision.medium != kVacuum) {
+      if (collision.view.medium != kVacuum) {
         if (depth == 0) {
           out.hitSomething = true;
           out.depth = travelled;
         }
         const Vec3 wo = -ray.direction;
-        const HomogeneousMediumModel& model = media_.model(collision.medium);
+        const HomogeneousMediumModel& model = media_.model(collision.view.medium);
         if (!albedoDone) {
-          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collision.medium));
+          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collision.view.medium));
           albedoDone = true;
           volumePath = true;
         }
@@ -195,9 +160,9 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
             const Rgb visible =
                 media_.transmittance(shadowRayTowards(scene_, lights_, collision.point, light), media, out.rays);
             if (!isBlack(visible)) {
-              const float weight = light.isDelta ? collisionWeight(collision, channelPdfs, light.light, light.pdf)
-                                   : !useScatteringHits ? 1.0f
-                                                        : powerHeuristic(light.pdf, phase);
+              const float weight = mediumDirect_.nextEventWeight(
+                  collision.view, collision.t, light, useScatteringHits ? phase : 0.0f,
+                  mediumDirect_.freeFlightDensity(collision.view, collision.t));
               addLight(throughput * visible * light.radiance * (phase * weight / light.pdf));
             }
           }
@@ -207,6 +172,7 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         afterSpecular = false;
         previousPdf = pdf;
         previousPosition = collision.point;
+        previousCollision = collision;
         ray = Ray{collision.point, wi};
         if (!survivesRoulette(depth)) break;
         continue;
@@ -224,6 +190,7 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
 
     if (material.isEmissive()) addEmission(point, wo);
     if (depth >= settings_.maxDepth) break;
+    if constexpr (kMedia) previousCollision = Collision{};
 
     const Rgb baseColor = scene_.baseColor(point);
     const Bsdf bsdf(material.kind, baseColor, material.ior, point.shadingNormal, point.geometricNormal);

@@ -4,9 +4,9 @@
 // specular bounce or directly at full weight, Russian roulette after a few bounces.
 // Through participating media (scene/scene_media.h): free flights sampled per segment (a hero
 // channel with MIS over the channels for the whole path), next-event estimation from points in
-// media with MIS against Henyey-Greenstein sampling and, towards point and spot lights, against
-// equiangular sampling of each segment; transmittance along shadow rays, and index-matched
-// boundaries crossed as if absent. A scene without media runs the loop compiled without them.
+// media with MIS against Henyey-Greenstein sampling, forced distances in thin segments and
+// equiangular sampling towards point and spot lights (path_tracer/medium_direct.h);
+// transmittance along shadow rays, and index-matched boundaries crossed as if absent. A scene without media runs the loop compiled without them.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +14,7 @@
 
 #include "core/math.h"
 #include "media/medium_stack.h"
+#include "path_tracer/medium_direct.h"
 #include "path_tracer/path_tracer_settings.h"
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
@@ -59,26 +60,12 @@ class PathTracer {
   template <bool kMedia>
   PathSample traceWith(int x, int y, uint32_t sampleIndex) const;
 
-  // Where a free flight ended in a collision: what its next-event estimation needs to weigh
-  // itself against equiangular sampling of the same segment.
+  // Where a free flight ended in a collision, with its segment for the MIS weights.
   struct Collision {
-    Vec3 origin, direction;  // the ray, unit direction
-    MediumSegment segment;
-    MediumIndex medium = kVacuum;
+    MediumSegmentView view;
+    float t = 0;  // along the segment's ray
     Vec3 point;
-    float t = 0;            // of the point along the ray
-    float heroDensity = 0;  // the hero channel's free-flight density at the collision
-    float prefixRatio = 1;  // mean of the path's channel density ratios before the segment
   };
-  // MIS weight (balance heuristic) of next-event estimation at a collision towards a point or
-  // spot light chosen with probability `choice`, against equiangular sampling of the segment.
-  float collisionWeight(const Collision& c, Rgb channelPdfs, uint32_t light, float choice) const;
-  // Equiangular sampling of a segment through a scattering medium towards one point or spot
-  // light: the light it adds (times the path's throughput and over the mean of the ratios
-  // before the segment, as all of the path's light), weighted against next-event estimation
-  // at free-flight collisions. `u`: the light's choice and the distance.
-  Rgb equiangularDirect(const Ray& ray, const MediumSegment& segment, MediumIndex medium, const MediumStack& media,
-                        Rgb prefixPdfs, Vec2 u, uint32_t& rays) const;
 
   const RenderScene& scene_;
   const LightSampler& lights_;
@@ -86,7 +73,7 @@ class PathTracer {
   PathTracerSettings settings_;
   SceneMedia media_;
   MediumStack cameraMedia_;  // the media the camera is in
-  std::vector<uint32_t> pointLights_;  // point and spot lights (indices into lights_.lights())
+  MediumDirectLight mediumDirect_;
 };
 
 }  // namespace twopass

@@ -185,6 +185,45 @@ TEST(PathMedia, SingleScatteringFromAPointLightMatchesQuadrature) {
   }
 }
 
+// Sunlight (a directional light) on a wide slab of thin medium, seen from above at depth 1:
+// REFERENCES.md's single scattering reflected by a slab, L = a p F mu0 / (mu0 + mu)
+// [1 - exp(-tau (1 / mu0 + 1 / mu))], per camera ray. Most free flights cross so thin a slab
+// without a collision: the forced distances are what keep this estimate's noise low.
+TEST(PathMedia, SingleScatteringOfSunlightInASlabMatchesTheClosedForm) {
+  const HomogeneousMedium dust = homogeneous("dust", Rgb(0.01f, 0.02f, 0.03f), Rgb(0.2f, 0.25f, 0.3f), 0.4f);
+  SceneDescription description;
+  addBox(description, {-60, 0, -60}, {60, 1, 60}, addMediumMaterial(description, dust), false, "slab");
+  PunctualLight sun;
+  sun.name = "sun";
+  sun.kind = PunctualKind::Directional;
+  sun.direction = normalize(Vec3(0.5f, -1.0f, 0.2f));  // the way the light travels
+  sun.intensity = Rgb(3.0f);
+  description.lights.push_back(sun);
+  const RenderScene scene(std::move(description));
+  const Camera camera = lookAt({0, 3, -2}, {0, -1, 0.6f}, {0, 1, 0}, 0.2f);
+  const float mu0 = -sun.direction.y, g = dust.g;
+  double difference[3] = {0, 0, 0}, squares[3] = {0, 0, 0}, reference[3] = {0, 0, 0};
+  int n = 0;
+  estimatePixels(scene, camera, tiny(8, 6, 1), 256, [&](const PathSample& sample, const Ray& ray) {
+    const double mu = -ray.direction.y, cosTheta = dot(sun.direction, -ray.direction);
+    const double phase = (1 - g * g) / (4 * kPi * std::pow(1 + g * g - 2 * g * cosTheta, 1.5));
+    for (int c = 0; c < 3; ++c) {
+      const double albedo = dust.sigmaS[c] / dust.sigmaT()[c], tau = dust.sigmaT()[c];
+      const double exact = albedo * phase * 3.0 * mu0 / (mu0 + mu) * (1 - std::exp(-tau * (1 / mu0 + 1 / mu)));
+      const double error = sample.radiance[c] - exact;
+      difference[c] += error;
+      squares[c] += error * error;
+      reference[c] += exact;
+    }
+    ++n;
+  });
+  for (int c = 0; c < 3; ++c) {
+    const double bias = difference[c] / n, standardError = std::sqrt((squares[c] / n - bias * bias) / (n - 1));
+    EXPECT_LT(std::fabs(bias), 4.0 * standardError + 1e-4 * reference[c] / n) << c;
+    EXPECT_LT(standardError, 0.01 * reference[c] / n) << c;  // it would see a bias of 4%
+  }
+}
+
 // A fog box with a lamp near its top and a diffuse floor: paths with surface and medium
 // vertices, where each light strategy alone must give what MIS gives.
 SceneDescription foggyRoom() {
