@@ -22,6 +22,17 @@ import zlib
 # ----------------------------------------------------------------------------- vectors
 
 
+def library_generator(name):
+    """The generator of library scene `name` (scenes/<name>/generate.py) as a module, for
+    variants that change a library scene rather than copy it."""
+    import importlib.util
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", name, "generate.py")
+    spec = importlib.util.spec_from_file_location(name + "_generate", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 

@@ -6,7 +6,6 @@ outside the interior, joined by the window reveals, so sun on the outside never 
 interior surface), and the dust is a homogeneous medium inside a closed, outward box just
 larger than the room interior (invisible boundary: transmission 1, ior 1.0)."""
 
-import importlib.util
 import math
 import os
 import sys
@@ -15,10 +14,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tools"))
 import gltfgen as g  # noqa: E402
 
-_spec = importlib.util.spec_from_file_location("kitchen_generate",
-                                               os.path.join(HERE, "..", "..", "kitchen", "generate.py"))
-kitchen = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(kitchen)
+kitchen = g.library_generator("kitchen")
 
 SUN_ELEVATION, SUN_AZIMUTH = 24.0, 22.0   # degrees; azimuth from the window normal (+z) towards +x
 SUN_LUX = 100000.0                        # 146.4 W/m^2 perpendicular to the beam

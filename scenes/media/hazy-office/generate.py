@@ -4,7 +4,6 @@ The office is closed (its window is a daylight pane set back in the opening, sea
 haze is the medium filling the whole scene (TWOPASS_scene_medium): no boundary mesh, and no light
 can leave through it into an infinite medium."""
 
-import importlib.util
 import os
 import sys
 
@@ -12,10 +11,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tools"))
 import gltfgen as g  # noqa: E402
 
-_spec = importlib.util.spec_from_file_location("office_generate",
-                                               os.path.join(HERE, "..", "..", "office", "generate.py"))
-office = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(office)
+office = g.library_generator("office")
 
 HAZE_SIGMA_S = (0.035, 0.040, 0.045)  # 1/m, a little bluer (finer particles scatter blue more)
 HAZE_SIGMA_A = (0.003, 0.003, 0.003)  # 1/m
