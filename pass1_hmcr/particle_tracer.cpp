@@ -6,6 +6,7 @@
 #include "core/rng.h"
 #include "materials/bsdf.h"
 #include "core/sampling.h"
+#include "pass1_hmcr/active_sets.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
@@ -316,6 +317,39 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
     record.source = sourceId;
     return record;
   }
+}
+
+std::vector<ShootingSource> collectShootingSources(const LightSampler& lights, const ElementHierarchy& h,
+                                                   const std::vector<uint8_t>& sourceMarks,
+                                                   const std::vector<Rgb>& unshot, bool emissionShot,
+                                                   double* totalWeight) {
+  std::vector<ShootingSource> sources;
+  double cumulative = 0;
+  if (emissionShot)
+    for (uint32_t i = 0; i < lights.lightCount(); ++i) {
+      const LightInfo& light = lights.lights()[i];
+      if (light.kind == LightKind::Triangle || isBlack(light.power)) continue;  // surfaces shoot as elements
+      cumulative += sumComponents(light.power);
+      sources.push_back({ElementId::make(ElementKind::Light, i), light.power, Rgb(0.0f), cumulative});
+    }
+  // In element order; only marked elements can hold unshot radiosity.
+  const auto& elements = h.elements();
+  forEachMarked(sourceMarks, elements.size(), [&](uint32_t e) {
+    if (!elements[e].isLeaf()) return;
+    const float weight = elements[e].area * sumComponents(unshot[e]);
+    if (!(weight > 0)) return;
+    cumulative += weight;
+    Rgb emittedShare(0.0f);
+    if (emissionShot) {
+      const Patch& p = h.patches()[elements[e].patch];
+      const Rgb emission = elements[e].backSide ? p.backExitance : p.frontExitance;
+      for (int c = 0; c < 3; ++c)
+        emittedShare[c] = unshot[e][c] > 0 ? std::clamp(emission[c] / unshot[e][c], 0.0f, 1.0f) : 0.0f;
+    }
+    sources.push_back({ElementId::make(ElementKind::Surface, e), unshot[e], emittedShare, cumulative});
+  });
+  *totalWeight = cumulative;
+  return sources;
 }
 
 }  // namespace twopass

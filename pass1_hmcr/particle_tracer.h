@@ -64,4 +64,12 @@ struct IterationContext {
 
 ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);
 
+// The shooting table of an iteration: punctual lights by their power (when emissionShot: the
+// first incremental iteration and every regular one), then, in element order, every marked
+// leaf with unshot radiosity by area x |unshot|. Sets *totalWeight to the sum.
+std::vector<ShootingSource> collectShootingSources(const LightSampler& lights, const ElementHierarchy& h,
+                                                   const std::vector<uint8_t>& sourceMarks,
+                                                   const std::vector<Rgb>& unshot, bool emissionShot,
+                                                   double* totalWeight);
+
 }  // namespace twopass

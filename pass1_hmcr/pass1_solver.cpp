@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "pass1_hmcr/active_sets.h"
+#include "pass1_hmcr/deposit_mix.h"
 #include "pass1_hmcr/incremental_plan.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
@@ -39,14 +40,10 @@ class Solver {
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
-  // emissionShot: the iteration shoots emission, punctual lights included (the first
-  // incremental iteration and every regular one); later incremental iterations shoot
-  // reflected light only.
-  std::vector<ShootingSource> collectSources(bool emissionShot, double* totalWeight) const;
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
-  uint64_t pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4],
-                           uint8_t& activity);
+  uint64_t pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb scale, Phase phase, float keep, float fresh,
+                           double totals[4], uint8_t& activity);
   void rescanActivity();  // every patch's activity flags and source marks from scratch
 
   const RenderScene& scene_;
@@ -55,6 +52,7 @@ class Solver {
   LightSampler lights_;
   std::vector<Rgb> unshot_;  // radiosity to shoot next (incremental: unshot; regular: total B)
   std::vector<Rgb64> received_;
+  DepositMix mix_;  // where the iteration's deposits landed (deposit_mix.h)
   std::vector<uint32_t> hits_;        // deposits at each element, all iterations
   std::vector<Vec2> occluderAnchors_;  // see IterationContext::occluderAnchors
   std::vector<uint8_t> splitMarks_;   // leaves at an irradiance discontinuity, to split
@@ -136,35 +134,6 @@ uint32_t Solver::subdivide(uint32_t element) {
   return first;
 }
 
-std::vector<ShootingSource> Solver::collectSources(bool emissionShot, double* totalWeight) const {
-  std::vector<ShootingSource> sources;
-  double cumulative = 0;
-  if (emissionShot)
-    for (uint32_t i = 0; i < lights_.lightCount(); ++i) {
-      const LightInfo& light = lights_.lights()[i];
-      if (light.kind == LightKind::Triangle || isBlack(light.power)) continue;  // surfaces shoot as elements
-      cumulative += sumComponents(light.power);
-      sources.push_back({ElementId::make(ElementKind::Light, i), light.power, Rgb(0.0f), cumulative});
-    }
-  // In element order; only marked elements can hold unshot radiosity.
-  const auto& elements = sol_.hierarchy.elements();
-  forEachMarked(sourceMarks_, elements.size(), [&](uint32_t e) {
-    if (!elements[e].isLeaf()) return;
-    const float weight = elements[e].area * sumComponents(unshot_[e]);
-    if (!(weight > 0)) return;
-    cumulative += weight;
-    Rgb emittedShare(0.0f);
-    if (emissionShot) {
-      const Rgb emission = emissionOf(e);
-      for (int c = 0; c < 3; ++c)
-        emittedShare[c] = unshot_[e][c] > 0 ? std::clamp(emission[c] / unshot_[e][c], 0.0f, 1.0f) : 0.0f;
-    }
-    sources.push_back({ElementId::make(ElementKind::Surface, e), unshot_[e], emittedShare, cumulative});
-  });
-  *totalWeight = cumulative;
-  return sources;
-}
-
 void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits) {
   ElementHierarchy& h = sol_.hierarchy;
   for (const ParticleRecord& r : records) {
@@ -199,6 +168,7 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
         occluderAnchors_[e] = r.uv;  // the first hit: a point of the side that receives
       ++hits_[e];
       received_[e].add(r.power);
+      mix_.add(h.rootOf(r.patch, r.backSide), e, r.uv);
       activity_.touch(r.patch);
       receiver = ElementId::make(ElementKind::Surface, e);
     }
@@ -213,8 +183,8 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
 
 // Returns the deposits made at e and below (all iterations); ORs the patch activity flags of
 // e and below into `activity` and sets their source marks.
-uint64_t Solver::pushPullElement(uint32_t e, Rgb inherited, Phase phase, float keep, float fresh, double totals[4],
-                                 uint8_t& activity) {
+uint64_t Solver::pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb scale, Phase phase, float keep,
+                                 float fresh, double totals[4], uint8_t& activity) {
   auto noteActivity = [&] {
     sourceMarks_[e] = !isBlack(unshot_[e]);
     const bool lit = !isBlack(sol_.radiosity[e]) || !isBlack(sol_.irradiance[e]);
@@ -222,9 +192,13 @@ uint64_t Solver::pushPullElement(uint32_t e, Rgb inherited, Phase phase, float k
   };
   const SurfaceElement element = sol_.hierarchy.elements()[e];
   const float area = element.area;
-  const Rgb irradiance = inherited + received_[e].over(area);
+  // The patch tree's share by the level densities of the hits inside (deposit_mix.h); the
+  // clusters' uniformly.
+  const Rgb own = mix_.densityOr(e, fallback), forChildren = mix_.coveringOr(e, fallback);
+  mix_.clear(e);
   received_[e] = Rgb64{};
   if (element.isLeaf()) {
+    const Rgb irradiance = fromCluster + own * scale;
     const Patch& patch = sol_.hierarchy.patches()[element.patch];
     const Rgb reflected = patch.albedo * irradiance;
     totals[0] += double(area) * sumComponents(irradiance - reflected);
@@ -249,7 +223,7 @@ uint64_t Solver::pushPullElement(uint32_t e, Rgb inherited, Phase phase, float k
   uint64_t childHits[4], hits = hits_[e];
   for (uint32_t k = 0; k < 4; ++k) {
     const uint32_t c = element.firstChild + k;
-    childHits[k] = pushPullElement(c, irradiance, phase, keep, fresh, totals, activity);
+    childHits[k] = pushPullElement(c, fromCluster, forChildren, scale, phase, keep, fresh, totals, activity);
     hits += childHits[k];
     b += sol_.radiosity[c];
     h += sol_.irradiance[c];
@@ -310,14 +284,18 @@ void Solver::pushPull(Phase phase, double regularWeight, double newWeight) {
   const float keep = float(regularWeight / (regularWeight + newWeight));
   const float fresh = float(newWeight / (regularWeight + newWeight));
   totals_.assign(visited_.size() * 4, 0.0);
+  mix_.resolve(h, received_);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, visited_.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i < range.end(); ++i) {
       const uint32_t p = visited_[i];
       if (!h.patches()[p].diffuse) continue;
       uint8_t activity = 0;
-      pushPullElement(p, fromCluster_[i], phase, keep, fresh, &totals_[4 * i], activity);
+      pushPullElement(p, fromCluster_[i], Rgb(0.0f), mix_.treeScale(h, p, received_), phase, keep, fresh,
+                      &totals_[4 * i], activity);
       const uint32_t back = h.rootOf(p, true);
-      if (back != kNoIndex) pushPullElement(back, Rgb(0.0f), phase, keep, fresh, &totals_[4 * i], activity);
+      if (back != kNoIndex)
+        pushPullElement(back, Rgb(0.0f), Rgb(0.0f), mix_.treeScale(h, back, received_), phase, keep, fresh,
+                        &totals_[4 * i], activity);
       activity_.setFlags(p, activity);
     }
   });
@@ -409,8 +387,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     if (count == 0) break;
 
     IterationContext ctx{.scene = &scene_, .lights = &lights_, .hierarchy = &h, .settings = &used};
-    const std::vector<ShootingSource> sources =
-        collectSources(iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
+    // Emission (punctual lights too) in the first incremental iteration and every regular one.
+    const std::vector<ShootingSource> sources = collectShootingSources(
+        lights_, h, sourceMarks_, unshot_, iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
     if (sources.empty() || !(ctx.totalWeight > 0)) break;
     ctx.sources = &sources;
     ctx.iteration = iteration;

@@ -132,9 +132,11 @@ SceneDescription cornellBoxWithGlassBall() {
 // Pass2Settings::causticStandInMaxShare of what a point gets (its shadow, the focused spot) the
 // gather keeps it, since element resolution would blur it; elsewhere the links stand in. The
 // mean must stay, and the noise falls: a little at the default share, much more where the
-// links stand in everywhere (share 1). Measured (6 seeds of 24 x 24 at 64 spp, 400,000
-// particles): means off / default / share 1 / path 0.12619 / 0.12613 / 0.12610 / 0.12683;
-// direct-layer variance against off 0.899 and 0.449.
+// links stand in everywhere (any share: pass 1's irradiance is no longer a sum that holds the
+// caustic links' uniform spread, so where it resolves the ball's shadow below that spread, share
+// 1 kept the gather: variance 0.898). Measured (6 seeds of 24 x 24 at 64 spp, 400,000
+// particles): means off / default / everywhere / path 0.12619 / 0.12613 / 0.12610 / 0.12683;
+// direct-layer variance against off 0.908 and 0.462.
 TEST(Pass2CausticStandIn, CountsLightBentByGlassOnce) {
   const RenderScene scene(cornellBoxWithGlassBall());
   const Pass1Solution solution = pass2test::solve(scene, 400'000);
@@ -148,7 +150,7 @@ TEST(Pass2CausticStandIn, CountsLightBentByGlassOnce) {
   const FinalRuns off = renderFinalSeeds(scene, solution, false);
   const double path = pathMean(scene);
   EXPECT_LT(expectMeanKept("default share", off, renderFinalSeeds(scene, solution, true), path), 0.95);
-  EXPECT_LT(expectMeanKept("share 1", off, renderFinalSeeds(scene, solution, true, 1.0f), path), 0.6);
+  EXPECT_LT(expectMeanKept("everywhere", off, renderFinalSeeds(scene, solution, true, 1e30f), path), 0.6);
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+#include "pass1_hmcr/deposit_mix.h"
+
+namespace twopass {
+
+void DepositMix::grow(size_t elementCount) {
+  if (inside_.size() >= elementCount) return;
+  inside_.resize(elementCount, 0);
+  stopped_.resize(elementCount, 0);
+  sum_.resize(elementCount, Rgb64{});
+  cover_.resize(elementCount, Rgb64{});
+}
+
+void DepositMix::resolve(const ElementHierarchy& h, const std::vector<Rgb64>& received) {
+  const auto& elements = h.elements();
+  const auto& patches = h.patches();
+  grow(elements.size());
+  // Calls f on every element from the root down to the leaf holding uv.
+  auto walk = [&](const Pending& p, auto&& f) {
+    const bool isQuad = patches[elements[p.root].patch].isQuad;
+    Vec2 st = p.uv;
+    uint32_t e = p.root;
+    for (;;) {
+      f(e);
+      if (elements[e].isLeaf()) return;
+      e = elements[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+    }
+  };
+  for (const Pending& p : pending_) {
+    ++stopped_[p.stop];
+    walk(p, [&](uint32_t e) { ++inside_[e]; });
+  }
+  for (const Pending& p : pending_) {
+    const Rgb64& power = received[p.stop];
+    const double scale = double(inside_[p.stop]) / (double(elements[p.stop].area) * double(stopped_[p.stop]));
+    const Rgb64 density{power.r * scale, power.g * scale, power.b * scale};
+    bool covering = false;  // from the stop element down
+    walk(p, [&](uint32_t e) {
+      covering = covering || e == p.stop;
+      for (Rgb64* s : {&sum_[e], covering ? &cover_[e] : nullptr})
+        if (s) s->r += density.r, s->g += density.g, s->b += density.b;
+    });
+  }
+  pending_.clear();
+}
+
+Rgb DepositMix::treeScale(const ElementHierarchy& h, uint32_t root, const std::vector<Rgb64>& received) const {
+  const auto& elements = h.elements();
+  Rgb64 deposited, mixed;
+  auto visit = [&](auto&& self, uint32_t e, Rgb fallback) -> void {
+    const Rgb own = densityOr(e, fallback);
+    deposited.r += received[e].r, deposited.g += received[e].g, deposited.b += received[e].b;
+    if (elements[e].isLeaf()) {
+      const double area = elements[e].area;
+      mixed.r += area * own.x, mixed.g += area * own.y, mixed.b += area * own.z;
+      return;
+    }
+    for (uint32_t k = 0; k < 4; ++k) self(self, elements[e].firstChild + k, coveringOr(e, fallback));
+  };
+  visit(visit, root, Rgb(0.0f));
+  auto ratio = [](double a, double b) { return b > 0 ? float(a / b) : 0.0f; };
+  return {ratio(deposited.r, mixed.r), ratio(deposited.g, mixed.g), ratio(deposited.b, mixed.b)};
+}
+
+}  // namespace twopass
