@@ -217,3 +217,52 @@ TEST(HighAlbedoStressScene, Pass1FinishesAndMatchesTheKnownMean) {
 
 }  // namespace
 }  // namespace twopass
+
+namespace twopass {
+namespace {
+
+// Edges and corners (issue 22): the oracle pools light from near sources (the adjacent wall)
+// in small elements and far light in large ones; spread uniformly, each level's pool put far
+// light onto the edge strips near light already fills. Measured (rho 0.7, 1M particles,
+// single-sided): leaves within 1/16 m of an edge +10%, 1/8 to 1/4 m -3.2%. With each hit
+// taking the level density of its pool (pass1_hmcr/deposit_mix.h): every strip within 0.4%.
+// A strip holding a fraction f of the area gets about f N of the N particles' hits, so its
+// mean has relative sigma rho sqrt((1 - f) / (f N)) at most (the emission has no noise).
+TEST(ClosedCubeEdges, LeavesAlongEdgesAndCornersHoldTheExactRadiance) {
+  const float rho = 0.7f;
+  for (const bool doubleSided : {false, true}) {
+    const RenderScene scene(closedCube(rho, doubleSided));
+    Pass1Settings settings;  // the defaults: 1M particles
+    const Pass1Solution s = solvePass1(scene, settings);
+    const double exact = 1.0 / (1.0 - rho);
+    const double missing = rho * s.statistics.unshotFraction / (doubleSided ? 0.5 : 1.0);
+    // Strips by the distance of a leaf's centroid to the nearest edge of its face.
+    const double bounds[4] = {0.0, 1.0 / 16, 1.0 / 4, 2.0};
+    double sum[3] = {}, area[3] = {}, total = 0;
+    const auto& elements = s.hierarchy.elements();
+    for (uint32_t e = 0; e < elements.size(); ++e) {
+      if (!elements[e].isLeaf() || elements[e].backSide) continue;
+      const Vec3 c = s.hierarchy.elementCentroid(e), n = s.hierarchy.patches()[elements[e].patch].normal;
+      double distance = 2;
+      for (int axis = 0; axis < 3; ++axis)
+        if (std::fabs(n[axis]) < 0.5f) distance = std::min({distance, double(c[axis]), 2.0 - double(c[axis])});
+      int strip = 0;
+      while (strip < 2 && distance >= bounds[strip + 1]) ++strip;
+      sum[strip] += double(elements[e].area) * (1.0 + rho * s.irradiance[e].x / kPi);
+      area[strip] += elements[e].area;
+      total += elements[e].area;
+    }
+    for (int strip = 0; strip < 3; ++strip) {
+      ASSERT_GT(area[strip], 0.0);
+      const double f = area[strip] / total, mean = sum[strip] / area[strip];
+      const double sigma = rho * std::sqrt((1 - f) / (f * double(settings.particles) * (doubleSided ? 0.5 : 1.0)));
+      std::printf("%s, strip %.4f..%.4f m (%.1f%% of the area): %+.3f%% (sigma %.3f%%)\n",
+                  doubleSided ? "double-sided" : "single-sided", bounds[strip], bounds[strip + 1], 100 * f,
+                  100 * (mean / exact - 1), 100 * sigma);
+      EXPECT_NEAR(mean / exact, 1.0 - missing / 2, missing / 2 + 4 * sigma) << strip;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace twopass
