@@ -159,7 +159,7 @@ TEST(GltfMedia, SceneMediumFillsTheScene) {
   EXPECT_FALSE(hasWarningContaining(s, "unsupported extension"));
 }
 
-TEST(GltfMedia, NotRenderedWarningComesOnceListingEveryMedium) {
+TEST(GltfMedia, EachMaterialAndTheSceneGetTheirOwnMedium) {
   GltfBuilder b;
   const json a = glass("a", {{"KHR_materials_volume", volume({0.5, 0.5, 0.5}, 1)}});
   b.addNode({{"mesh", addCube(b, b.addMaterial(a), "a")}});
