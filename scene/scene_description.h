@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "scene/camera_path.h"
 #include "materials/material.h"
 #include "media/medium.h"
 
@@ -79,6 +80,9 @@ struct SceneDescription {
   std::vector<Material> materials;
   std::vector<Texture> textures;
   std::vector<Camera> cameras;
+  // Per camera (same order; may be shorter, e.g. for scenes built in code): how it moves.
+  // Pose at a time: cameraAt() (camera_path.h).
+  std::vector<CameraPath> cameraPaths;
   std::vector<PunctualLight> lights;
   // Participating media (media/medium.h): none yet in any loaded scene.
   std::vector<HomogeneousMedium> media;

@@ -9,6 +9,9 @@ const char* useName(AccessorUse use) {
     case AccessorUse::Normal: return "NORMAL";
     case AccessorUse::TexCoord: return "TEXCOORD_0";
     case AccessorUse::Indices: return "indices";
+    case AccessorUse::KeyTimes: return "keyframe times";
+    case AccessorUse::KeyVec3: return "translation or scale keyframes";
+    case AccessorUse::KeyRotation: return "rotation keyframes";
   }
   return "";
 }
@@ -30,6 +33,15 @@ bool typeFits(const tinygltf::Accessor& a, AccessorUse use) {
       return a.type == TINYGLTF_TYPE_SCALAR && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
                                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+    case AccessorUse::KeyTimes: return a.type == TINYGLTF_TYPE_SCALAR && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+    case AccessorUse::KeyVec3: return a.type == TINYGLTF_TYPE_VEC3 && a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+    case AccessorUse::KeyRotation:
+      if (a.type != TINYGLTF_TYPE_VEC4) return false;
+      if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) return true;
+      return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                              a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                              a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                              a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
   }
   return false;
 }
@@ -40,6 +52,9 @@ const char* typeRequirement(AccessorUse use) {
     case AccessorUse::Normal: return "VEC3 of FLOAT";
     case AccessorUse::TexCoord: return "VEC2 of FLOAT or of normalized integers";
     case AccessorUse::Indices: return "SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT";
+    case AccessorUse::KeyTimes: return "SCALAR of FLOAT";
+    case AccessorUse::KeyVec3: return "VEC3 of FLOAT";
+    case AccessorUse::KeyRotation: return "VEC4 of FLOAT or of normalized integers";
   }
   return "";
 }
@@ -119,6 +134,19 @@ uint32_t readIndex(const AccessorView& v, size_t i) {
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return load<uint16_t>(p);
     default: return load<uint32_t>(p);
   }
+}
+
+double readComponent(const AccessorView& v, size_t i, int c) {
+  const size_t size = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(v.componentType)));
+  const unsigned char* p = v.data + i * v.stride + size_t(c) * size;
+  switch (v.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return load<float>(p);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0] / 255.0;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return load<uint16_t>(p) / 65535.0;
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return std::max(int8_t(p[0]) / 127.0, -1.0);
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return std::max(load<int16_t>(p) / 32767.0, -1.0);
+  }
+  return 0;
 }
 
 }  // namespace twopass::gltf_detail

@@ -22,7 +22,9 @@ struct AccessorView {
   size_t accessor = 0;  // index, for messages
 };
 
-enum class AccessorUse { Position, Normal, TexCoord, Indices };
+// KeyTimes: an animation sampler's input; KeyVec3 and KeyRotation: its output for a
+// translation or scale, and for a rotation.
+enum class AccessorUse { Position, Normal, TexCoord, Indices, KeyTimes, KeyVec3, KeyRotation };
 
 // Checks that `accessor` exists, has a buffer view, fits in it with its stride and has the
 // type `use` needs; `usage` (the JSON path that refers to it) goes into the messages.
@@ -37,5 +39,7 @@ inline Vec3 readVec3(const AccessorView& v, size_t i) {
 
 Vec2 readTexCoord(const AccessorView& v, size_t i);
 uint32_t readIndex(const AccessorView& v, size_t i);
+// Component c of element i: a float, or a normalized integer mapped as glTF says.
+double readComponent(const AccessorView& v, size_t i, int c);
 
 }  // namespace twopass::gltf_detail

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "scene/gltf/gltf_accessors.h"
+#include "scene/gltf/gltf_animation.h"
 #include "scene/gltf/gltf_materials.h"
 #include "scene/gltf/gltf_nodes.h"
 
@@ -246,7 +247,8 @@ void buildGeometry(LoadContext& ctx, const tinygltf::Model& model, const nlohman
                    SceneDescription& scene) {
   const NodeTraversal nodes = traverseDefaultScene(ctx, model);
   GeometryBuilder(ctx, model, scene).build(nodes);
-  addCameras(ctx, model, nodes, scene);
+  const std::vector<int> cameraNodes = addCameras(ctx, model, nodes, scene);
+  addCameraPaths(ctx, model, nodes.order, cameraNodes, scene);
   addLights(ctx, model, root, nodes, scene);
 }
 

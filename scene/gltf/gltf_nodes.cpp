@@ -1,6 +1,9 @@
 #include "scene/gltf/gltf_nodes.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "scene/camera_path.h"
 
 namespace twopass::gltf_detail {
 namespace {
@@ -22,8 +25,8 @@ std::string lightPath(int light) { return "/extensions/KHR_lights_punctual/light
 
 Mat4d localTransform(const LoadContext& ctx, const tinygltf::Node& node, size_t index) {
   const std::string path = jsonPath("nodes", index);
-  Mat4d m;
   if (node.matrix.size() == 16) {
+    Mat4d m;
     if (!allFinite(node.matrix)) ctx.fail(path + "/matrix", "is not finite");
     for (int i = 0; i < 16; ++i) m.m[i] = node.matrix[size_t(i)];  // both column-major
     return m;
@@ -32,21 +35,15 @@ Mat4d localTransform(const LoadContext& ctx, const tinygltf::Node& node, size_t 
   const auto& r = node.rotation;
   const auto& s = node.scale;
   if (!allFinite(t) || !allFinite(r) || !allFinite(s)) ctx.fail(path, "translation/rotation/scale is not finite");
-  double qx = 0, qy = 0, qz = 0, qw = 1;
+  double translation[3] = {0, 0, 0}, rotation[4] = {0, 0, 0, 1}, scale[3] = {1, 1, 1};
   if (r.size() == 4) {
     const double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
     if (!(len > 0)) ctx.fail(path + "/rotation", "is not a unit quaternion (zero length)");
-    qx = r[0] / len, qy = r[1] / len, qz = r[2] / len, qw = r[3] / len;
+    std::copy_n(r.begin(), 4, rotation);
   }
-  const double rot[3][3] = {{1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)},
-                            {2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)},
-                            {2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)}};
-  const double scale[3] = {s.size() == 3 ? s[0] : 1.0, s.size() == 3 ? s[1] : 1.0, s.size() == 3 ? s[2] : 1.0};
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) m.at(row, col) = rot[row][col] * scale[col];  // T * R * S
-    m.at(row, 3) = t.size() == 3 ? t[size_t(row)] : 0.0;
-  }
-  return m;
+  if (t.size() == 3) std::copy_n(t.begin(), 3, translation);
+  if (s.size() == 3) std::copy_n(s.begin(), 3, scale);
+  return trsMatrix(translation, rotation, scale);
 }
 
 NodeTraversal traverseDefaultScene(const LoadContext& ctx, const tinygltf::Model& model) {
@@ -117,7 +114,9 @@ NodeTraversal traverseDefaultScene(const LoadContext& ctx, const tinygltf::Model
   return out;
 }
 
-void addCameras(LoadContext& ctx, const tinygltf::Model& model, const NodeTraversal& nodes, SceneDescription& scene) {
+std::vector<int> addCameras(LoadContext& ctx, const tinygltf::Model& model, const NodeTraversal& nodes,
+                            SceneDescription& scene) {
+  std::vector<int> cameraNodes;
   for (int v : nodes.order) {
     const tinygltf::Node& node = model.nodes[size_t(v)];
     if (node.camera < 0) continue;
@@ -134,19 +133,16 @@ void addCameras(LoadContext& ctx, const tinygltf::Model& model, const NodeTraver
     const double yfov = cam.perspective.yfov, aspect = cam.perspective.aspectRatio;
     if (!(yfov > 0 && yfov < kPi)) ctx.fail(path + "/perspective/yfov", "must lie in (0, pi)");
     if (!(aspect >= 0 && std::isfinite(aspect))) ctx.fail(path + "/perspective/aspectRatio", "must be positive");
-    const Mat4d& w = nodes.world[size_t(v)];
-    Camera c;
-    c.name = !cam.name.empty() ? cam.name : !node.name.empty() ? node.name : path;
-    c.position = w.transformPoint(Vec3(0.0f));
-    c.forward = unitOrZero(w.transformVector(Vec3(0, 0, -1)));  // a camera looks along -Z of its node
-    const Vec3 up = w.transformVector(Vec3(0, 1, 0));
-    c.up = unitOrZero(up - c.forward * dot(up, c.forward));
-    if (!isFinite(c.position) || isBlack(c.forward) || isBlack(c.up))
-      ctx.fail(jsonPath("nodes", size_t(v)), "the camera's world transform is degenerate");
-    c.yfov = float(yfov);
-    c.aspectRatio = float(aspect);
-    scene.cameras.push_back(c);
+    Camera lens;
+    lens.name = !cam.name.empty() ? cam.name : !node.name.empty() ? node.name : path;
+    lens.yfov = float(yfov);
+    lens.aspectRatio = float(aspect);
+    const std::optional<Camera> c = placeCamera(lens, nodes.world[size_t(v)]);
+    if (!c) ctx.fail(jsonPath("nodes", size_t(v)), "the camera's world transform is degenerate");
+    cameraNodes.push_back(v);
+    scene.cameras.push_back(*c);
   }
+  return cameraNodes;
 }
 
 // KHR_lights_punctual in radiometric units, following Blender's glTF importer:

@@ -23,7 +23,9 @@ NodeTraversal traverseDefaultScene(const LoadContext& ctx, const tinygltf::Model
 
 Mat4d localTransform(const LoadContext& ctx, const tinygltf::Node& node, size_t index);
 
-void addCameras(LoadContext& ctx, const tinygltf::Model& model, const NodeTraversal& nodes, SceneDescription& scene);
+// Appends the perspective cameras in traversal order; returns the node of each.
+std::vector<int> addCameras(LoadContext& ctx, const tinygltf::Model& model, const NodeTraversal& nodes,
+                            SceneDescription& scene);
 void addLights(LoadContext& ctx, const tinygltf::Model& model, const nlohmann::json& root, const NodeTraversal& nodes,
                SceneDescription& scene);
 

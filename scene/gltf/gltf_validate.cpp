@@ -375,8 +375,6 @@ void collectUnsupportedFeatures(LoadContext& ctx, const nlohmann::json& root) {
   forEach("nodes", [&](const json& n, const std::string& p) {
     if (n.contains("skin")) ctx.warnings.add("skins (ignored, meshes use their node transform)", p + "/skin");
   });
-  if (root.contains("animations") && !root["animations"].empty())
-    ctx.warnings.add("animations (ignored, the scene is loaded at rest)", "/animations");
 }
 
 }  // namespace twopass::gltf_detail

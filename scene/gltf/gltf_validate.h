@@ -15,7 +15,7 @@ namespace twopass::gltf_detail {
 void validateDocument(const LoadContext& ctx, const GltfSource& src, FileAccessGuard& guard);
 
 // Warnings for unsupported extensions (anywhere, and in extensionsUsed/Required), sparse
-// accessors, morph targets, skins, animations and vertex colours.
+// accessors, morph targets, skins and vertex colours (animations: gltf_animation.h).
 void collectUnsupportedFeatures(LoadContext& ctx, const nlohmann::json& root);
 
 // The lights array of KHR_lights_punctual (null when absent).
