@@ -170,7 +170,7 @@ struct View {
 
 // One frame of `view` through the method layer, as `twopass render` would render it.
 FrameResult renderThroughMethodLayer(const View& view, RenderRequest request) {
-  const FrameRequest frame{view.camera, view.options.width, view.options.height};
+  const FrameRequest frame{view.camera, view.options.width, view.options.height, std::nullopt};
   const CancelToken cancel;
   struct Keep final : RenderObserver {
     FrameResult result;

@@ -159,21 +159,41 @@ Rgb Pass1Solution::smoothIrradiance(const CornerValues& corners, uint32_t triang
   return smoothValue(corners, leafAt(triangle, b1, b2, frontFace), triangle, b1, b2, true);
 }
 
+namespace {
+
+// Folds `bytes` into the hash `h`, eight at a time.
+void hashBytes(uint64_t& h, const void* data, size_t bytes) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    uint64_t w;
+    std::memcpy(&w, p + i, 8);
+    h = mix64(h ^ w);
+  }
+  uint64_t tail = bytes;
+  for (; i < bytes; ++i) tail = (tail << 8) | p[i];
+  h = mix64(h ^ tail);
+}
+
+}  // namespace
+
+uint64_t hashSolution(const Pass1Solution& solution) {
+  uint64_t h = solution.sceneHash ^ 0x7032'736f'6c75'7469ull;
+  auto add = [&](const void* data, size_t bytes) { hashBytes(h, data, bytes); };
+  add(solution.radiosity.data(), solution.radiosity.size() * sizeof(Rgb));
+  add(solution.irradiance.data(), solution.irradiance.size() * sizeof(Rgb));
+  for (const Link& link : solution.links.all()) {  // field by field: a Link has padding
+    const uint32_t ends[4] = {link.receiver.bits, link.source.bits, link.hits, link.flags};
+    add(ends, sizeof ends);
+    add(&link.power, sizeof link.power);
+  }
+  return h;
+}
+
 uint64_t hashSceneForPass1(const RenderScene& scene) {
   const SceneDescription& d = scene.description();
   uint64_t h = 0x7477'6f70'6173'7331ull;
-  auto add = [&](const void* data, size_t bytes) {
-    const unsigned char* p = static_cast<const unsigned char*>(data);
-    size_t i = 0;
-    for (; i + 8 <= bytes; i += 8) {
-      uint64_t w;
-      std::memcpy(&w, p + i, 8);
-      h = mix64(h ^ w);
-    }
-    uint64_t tail = bytes;
-    for (; i < bytes; ++i) tail = (tail << 8) | p[i];
-    h = mix64(h ^ tail);
-  };
+  auto add = [&](const void* data, size_t bytes) { hashBytes(h, data, bytes); };
   const TriangleGeometry& g = d.geometry;
   add(g.positions.data(), g.positions.size() * sizeof(Vec3));
   add(g.indices.data(), g.indices.size() * 4);

@@ -134,4 +134,9 @@ class Pass1Solution {
 // A hash of everything pass 1 depends on: geometry, materials, textures, lights.
 uint64_t hashSceneForPass1(const RenderScene& scene);
 
+// A hash of what pass 2 reads of a solution (its scene's hash, radiosity, irradiance and
+// links): equal for the same solution computed again (pass 1 is deterministic under a
+// particle budget) or loaded from its file, different for another solution.
+uint64_t hashSolution(const Pass1Solution& solution);
+
 }  // namespace twopass

@@ -55,7 +55,7 @@ void setFrame(CameraRenderSettings& settings, const MethodContext& c) {
   settings.width = c.frame.width;
   settings.height = c.frame.height;
   settings.maxDepth = c.request.maxDepth;
-  settings.seed = c.request.seed;
+  settings.seed = frameSeed(c.request.seed, c.frame.frame);
 }
 
 FirstPassImageSettings firstPassSettings(const MethodContext& c, int samplesPerPixel) {

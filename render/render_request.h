@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/progress.h"
+#include "core/rng.h"
 #include "image/rendered_image.h"
 #include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/pass2_settings.h"
@@ -44,7 +45,28 @@ struct RenderRequest {
 struct FrameRequest {
   Camera camera;
   int width = 0, height = 0;
+  // The animation frame this is (a batch of --frames), none for a still: it seeds the
+  // frame's camera render (frameSeed) and goes into its metadata.
+  std::optional<int64_t> frame;
 };
+
+// The seed of a frame's camera render: the request's own for a still, and for frame 0 (so
+// that frame 0 of a camera standing still is the still image); any other frame mixes its
+// number in, hashKeys(seed, frame, kFrameSeedKey) (core/rng.h), so that the noise of
+// successive frames is independent instead of sticking to the screen. Pass 1 always takes
+// the request's seed: every frame of a batch reads the one solution.
+inline constexpr uint64_t kFrameSeedKey = 0x6672'616d'6573'6565ull;  // "frameseed"
+constexpr uint64_t frameSeed(uint64_t seed, std::optional<int64_t> frame) {
+  if (!frame || *frame == 0) return seed;
+  return hashKeys(seed, uint64_t(*frame), kFrameSeedKey);
+}
+
+// Metadata keys that renderFrames adds to every image: hex hashes of the scene
+// (hashSceneForPass1: geometry, materials, textures, lights) and of the pass-1 solution the
+// frame read (hashSolution; two-pass methods only), and the frame number (frames only).
+inline constexpr const char* kSceneHashKey = "sceneHash";
+inline constexpr const char* kPass1HashKey = "pass1Hash";
+inline constexpr const char* kFrameKey = "frame";
 
 struct FrameResult {
   RenderedImage image;
