@@ -71,15 +71,21 @@ void checkImageShape(const RenderedImage& image) {
   }
 }
 
+// The start of the name of every temporary sibling of `path`: ".<stem>.tmp-".
+std::string temporaryPrefix(const fs::path& path) {
+  // Appended piece by piece: `"." + std::string` trips a GCC 12 -Wrestrict false positive.
+  std::string name = ".";
+  name += path.stem().string();
+  name += ".tmp-";
+  return name;
+}
+
 // Hidden, unique within this machine, same extension (OIIO chooses the writer by it).
 fs::path temporarySibling(const fs::path& path) {
   const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
   const std::size_t thread = std::hash<std::thread::id>{}(std::this_thread::get_id());
-  // Appended piece by piece: `"." + std::string` trips a GCC 12 -Wrestrict false positive.
-  std::string name = ".";
-  name += path.stem().string();
-  name += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(thread % 100000) + "-" +
-          std::to_string(ticks % 1000000000);
+  std::string name = temporaryPrefix(path);
+  name += std::to_string(getpid()) + "-" + std::to_string(thread % 100000) + "-" + std::to_string(ticks % 1000000000);
   name += path.extension().string();
   return path.parent_path() / name;
 }
@@ -223,6 +229,27 @@ ImageLayer beautyFromPicture(const std::vector<float>& pixels, int channelCount,
   return beauty;
 }
 
+std::unique_ptr<OIIO::ImageInput> openForReading(const fs::path& path) {
+  std::error_code error;
+  if (!fs::exists(path, error)) throw InputError("image '" + path.string() + "' does not exist");
+  if (fs::is_directory(path, error)) throw InputError("image '" + path.string() + "' is a directory");
+  std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::open(path.string());
+  if (!input) throw InputError("cannot read image '" + path.string() + "': " + OIIO::geterror());
+  return input;
+}
+
+// Every string attribute "twopass:<key>", in the file's order.
+std::vector<std::pair<std::string, std::string>> metadataOf(const OIIO::ImageSpec& spec) {
+  std::vector<std::pair<std::string, std::string>> metadata;
+  const std::string prefix = kMetadataPrefix;
+  for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
+    const std::string name = attribute.name().string();
+    if (attribute.type() == OIIO::TypeDesc::STRING && name.rfind(prefix, 0) == 0)
+      metadata.emplace_back(name.substr(prefix.size()), attribute.get_string());
+  }
+  return metadata;
+}
+
 }  // namespace
 
 void validateOutputPath(const fs::path& path) {
@@ -240,6 +267,25 @@ void validateOutputPath(const fs::path& path) {
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
     throw InputError("output '" + path.string() + "': directory '" + directory.string() + "' is not writable");
   createWriter(path);  // an OIIO lacking the writer fails now, not after the render
+}
+
+size_t removeTemporarySiblings(const fs::path& path) {
+  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  const std::string prefix = temporaryPrefix(path), extension = path.extension().string();
+  std::vector<fs::path> stale;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    // The prefix, then digits and dashes only (pid-thread-ticks), then the extension.
+    if (name.size() <= prefix.size() + extension.size() || name.rfind(prefix, 0) != 0 ||
+        name.compare(name.size() - extension.size(), extension.size(), extension) != 0)
+      continue;
+    const std::string middle = name.substr(prefix.size(), name.size() - prefix.size() - extension.size());
+    if (middle.find_first_not_of("0123456789-") == std::string::npos) stale.push_back(entry.path());
+  }
+  size_t removed = 0;
+  for (const fs::path& file : stale) removed += fs::remove(file, error) ? 1 : 0;
+  return removed;
 }
 
 void writeImage(const RenderedImage& image, const fs::path& path, const DisplaySettings& display) {
@@ -262,11 +308,7 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
 }
 
 RenderedImage readImage(const fs::path& path) {
-  std::error_code error;
-  if (!fs::exists(path, error)) throw InputError("image '" + path.string() + "' does not exist");
-  if (fs::is_directory(path, error)) throw InputError("image '" + path.string() + "' is a directory");
-  std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::open(path.string());
-  if (!input) throw InputError("cannot read image '" + path.string() + "': " + OIIO::geterror());
+  std::unique_ptr<OIIO::ImageInput> input = openForReading(path);
   const OIIO::ImageSpec& spec = input->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0)
     throw InputError("image '" + path.string() + "': unsupported size or channel count");
@@ -283,14 +325,16 @@ RenderedImage readImage(const fs::path& path) {
     image.layers = layersFromChannels(spec.channelnames, pixels, pixelCount);
   else
     image.layers.push_back(beautyFromPicture(pixels, spec.nchannels, pixelCount));
-  const std::string prefix = kMetadataPrefix;
-  for (const OIIO::ParamValue& attribute : spec.extra_attribs) {
-    const std::string name = attribute.name().string();
-    if (attribute.type() == OIIO::TypeDesc::STRING && name.rfind(prefix, 0) == 0)
-      image.metadata.emplace_back(name.substr(prefix.size()), attribute.get_string());
-  }
+  image.metadata = metadataOf(spec);
   input->close();
   return image;
+}
+
+std::vector<std::pair<std::string, std::string>> readImageMetadata(const fs::path& path) {
+  std::unique_ptr<OIIO::ImageInput> input = openForReading(path);
+  auto metadata = metadataOf(input->spec());
+  input->close();
+  return metadata;
 }
 
 }  // namespace twopass

@@ -25,6 +25,11 @@ void validateOutputPath(const std::filesystem::path& path);
 // std::invalid_argument when the image itself is malformed (a bug in the caller).
 void writeImage(const RenderedImage& image, const std::filesystem::path& path, const DisplaySettings& display);
 
+// Removes the temporary files that writes of `path` killed before their rename (SIGKILL,
+// power loss) left in its folder; returns how many. Call only where no other process is
+// writing `path` at the same time.
+size_t removeTemporarySiblings(const std::filesystem::path& path);
+
 // EXR: every channel as float, grouped back into layers (bare R, G, B, A -> layer ""; another
 // bare channel c -> layer c with channel c; "a.b.c" -> layer "a.b", channel "c"); the beauty
 // layer comes first, the others in the file's channel order (EXR stores channels sorted, so
@@ -34,5 +39,9 @@ void writeImage(const RenderedImage& image, const std::filesystem::path& path, c
 // Metadata: every string attribute "twopass:<key>", in the file's order. InputError for a
 // missing or unreadable file.
 RenderedImage readImage(const std::filesystem::path& path);
+
+// The metadata alone (as readImage returns it), from the file's header without decoding the
+// pixels. InputError for a missing or unreadable file.
+std::vector<std::pair<std::string, std::string>> readImageMetadata(const std::filesystem::path& path);
 
 }  // namespace twopass
