@@ -4,7 +4,9 @@
 #include <cmath>
 #include <iostream>
 
+#include "cli/batch_progress.h"
 #include "cli/commands.h"
+#include "cli/frame_resume.h"
 #include "cli/progress_bar.h"
 #include "cli/render_frames.h"
 #include "cli/render_setup.h"
@@ -71,18 +73,26 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   return request;
 }
 
-// Progress bars, warnings, previews and the outputs of each frame.
+// Progress bars, warnings, previews and the outputs of each frame. In a batch of --frames
+// (`existing` given) an interrupted frame is not written: a resumed batch would take it for
+// a finished one.
 class CommandLineObserver final : public RenderObserver {
  public:
   CommandLineObserver(const RenderOptions& options, const std::vector<Frame>& frames,
-                      const std::filesystem::path& scenePath, const DisplaySettings& display)
-      : options_(options), frames_(frames), scenePath_(scenePath), display_(display) {}
+                      const std::filesystem::path& scenePath, const DisplaySettings& display,
+                      const ExistingFrames* existing)
+      : options_(options), frames_(frames), scenePath_(scenePath), display_(display), existing_(existing) {
+    if (existing_) batch_.emplace(frames.size(), existing_->doneCount);
+  }
 
   void frameStarted(size_t frame, size_t count) override {
-    if (!options_.quiet && count > 1)
+    if (!options_.quiet && batch_)
+      std::cerr << "twopass: " << batch_->startLine(*frames_[frame].number, frames_[frame].camera.name) << "\n";
+    else if (!options_.quiet && count > 1)
       std::cerr << "twopass: frame " << frame + 1 << " of " << count << ": camera \"" << frames_[frame].camera.name
                 << "\"\n";
     progress_.emplace(options_.quiet ? ProgressBar::Mode::Quiet : ProgressBar::Mode::Auto);
+    if (batch_ && count > 1) progress_->setPrefix(batch_->barPrefix());
   }
   ProgressCallback progress() override { return progress_ ? progress_->callback() : ProgressCallback{}; }
   void warning(const std::string& message) override { std::cerr << "twopass: warning: " << message << "\n"; }
@@ -93,6 +103,17 @@ class CommandLineObserver final : public RenderObserver {
     if (progress_) progress_->finish();
     result.image.metadata.emplace_back("scene", std::filesystem::absolute(scenePath_).string());
     result.image.metadata.emplace_back("camera", frames_[frame].camera.name);
+    if (batch_) {
+      for (const auto& [key, value] : result.image.metadata)
+        if (key == kPass1HashKey) checkSamePass1(*existing_, value);  // before this run writes anything
+      if (result.interrupted) {
+        if (!options_.quiet)
+          std::cerr << "twopass: frame " << *frames_[frame].number
+                    << " interrupted: not written (the same command renders it again)\n";
+        return;
+      }
+      batch_->frameDone(result.renderSeconds);
+    }
     for (const auto& output : frames_[frame].outputs) {
       writeImage(result.image, output, display_);
       if (!options_.quiet) std::cerr << "twopass: wrote " << output.string() << "\n";
@@ -107,16 +128,48 @@ class CommandLineObserver final : public RenderObserver {
   const std::vector<Frame>& frames_;
   const std::filesystem::path& scenePath_;
   const DisplaySettings& display_;
+  const ExistingFrames* existing_;
+  std::optional<BatchProgress> batch_;
   std::optional<ProgressBar> progress_;
 };
+
+// A batch resumed: the frames an earlier run finished are dropped from `frames` and
+// `requests` (none with --overwrite). Returns the existing frames' record.
+ExistingFrames skipRenderedFrames(const RenderOptions& options, const RenderScene& scene, std::vector<Frame>& frames,
+                                  std::vector<FrameRequest>& requests) {
+  ExistingFrames existing;
+  if (!options.overwrite) {
+    existing = findExistingFrames(frames, sceneHashText(scene), options.method);
+    size_t kept = 0;
+    for (size_t k = 0; k < frames.size(); ++k)
+      if (!existing.done[k]) {
+        if (kept != k) {
+          frames[kept] = std::move(frames[k]);
+          requests[kept] = requests[k];
+        }
+        ++kept;
+      }
+    if (!options.quiet && existing.doneCount > 0)
+      std::cerr << "twopass: " << existing.doneCount << " of " << frames.size() << " frames are already rendered: "
+                << (kept == 0 ? "nothing to do" : "skipped") << " (--overwrite renders them again)\n";
+    frames.resize(kept);
+    requests.resize(kept);
+  }
+  // A run killed while writing (SIGKILL, a node lost) leaves a temporary file beside the frame.
+  for (const Frame& frame : frames)
+    for (const auto& output : frame.outputs) removeTemporarySiblings(output);
+  return existing;
+}
 
 }  // namespace
 
 int runRender(const RenderOptions& options, CancelToken& cancel) {
   const std::filesystem::path scenePath = options.scene.empty() ? defaultScene() : options.scene;
-  // Paths holding {camera} are checked once the cameras are known.
+  const bool batch = options.frames.has_value();
+  // Paths holding {camera} (or, in a batch, a frame placeholder) are checked once expanded.
   for (const auto& output : options.outputs)
-    if (output.string().find(kCameraPlaceholder) == std::string::npos) validateOutputPath(output);
+    if (output.string().find(kCameraPlaceholder) == std::string::npos && !(batch && hasFramePlaceholder(output.string())))
+      validateOutputPath(output);
   DisplaySettings display;
   display.ocioConfig = options.ocioConfig;
   display.view = options.view;
@@ -125,12 +178,15 @@ int runRender(const RenderOptions& options, CancelToken& cancel) {
 
   SceneDescription description = loadSceneWithWarnings(scenePath, options.allowExternalFiles);
   std::vector<Frame> frames = selectFrames(description, options.cameras, options.outputs);
+  if (options.outputs.empty())
+    for (Frame& frame : frames)
+      frame.outputs.push_back(scenePath.stem().string() + (frames.size() > 1 ? "-" + frame.label : "") +
+                              (batch ? ".####" : "") + ".exr");
+  if (batch) frames = animateFrames(description, frames, *options.frames, options.fps);
   std::vector<FrameRequest> requests;
   for (Frame& frame : frames) {
-    if (options.outputs.empty())
-      frame.outputs.push_back(scenePath.stem().string() + (frames.size() > 1 ? "-" + frame.label : "") + ".exr");
     for (const auto& output : frame.outputs) validateOutputPath(output);
-    FrameRequest request{frame.camera};
+    FrameRequest request{frame.camera, 0, 0, frame.number};
     chooseResolution(options, frame.camera, request.width, request.height);
     checkResolution(request.width, request.height);
     requests.push_back(request);
@@ -138,7 +194,12 @@ int runRender(const RenderOptions& options, CancelToken& cancel) {
   const auto threadLimit = limitThreads(options.threads);
 
   const RenderScene scene(std::move(description));
-  CommandLineObserver observer(options, frames, scenePath, display);
+  ExistingFrames existing;
+  if (batch) {
+    existing = skipRenderedFrames(options, scene, frames, requests);
+    if (frames.empty()) return kExitOk;
+  }
+  CommandLineObserver observer(options, frames, scenePath, display, batch ? &existing : nullptr);
   return renderFrames(scene, requests, renderRequestFrom(options), cancel, observer) ? kExitOk : kExitInterrupted;
 }
 

@@ -19,10 +19,12 @@ namespace {
 // at the token of the command being run and is only ever read by the handler.
 std::atomic<twopass::CancelToken*> activeCancelToken{nullptr};
 
-extern "C" void onInterrupt(int) {
+// SIGINT (Ctrl-C) and SIGTERM (what schedulers and `kill` send) alike: the current frame
+// stops at its next sample pass, what is finished is written, exit code 3.
+extern "C" void onInterrupt(int signal) {
   if (twopass::CancelToken* token = activeCancelToken.load()) token->cancel();
-  // A second Ctrl-C ends the process at once.
-  std::signal(SIGINT, SIG_DFL);
+  // A second one ends the process at once.
+  std::signal(signal, SIG_DFL);
 }
 
 int dispatch(const std::string& command, const std::vector<std::string>& args, twopass::CancelToken& cancel) {

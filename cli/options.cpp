@@ -10,6 +10,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "cli/render_frames.h"
 #include "core/error.h"
 #include "firstpass_image/firstpass_image.h"
 #include "pass1_solution/pass1_settings.h"
@@ -246,6 +247,19 @@ OptionTable<RenderOptions> makeRenderTable() {
                "repeatable, or all: every camera, rendered in one run that builds the scene, pass 1 and the "
                "gather tables once; then each -o path needs {camera}, which becomes the camera's name",
        .set = assign(&R::cameras)},
+      {.names = {"--frames"}, .kind = ValueKind::Text, .valueName = "LIST", .example = "1-3",
+       .help = "frames of the camera animation, e.g. 1-240, 1,5,9 or 1-240x2 (every 2nd), rendered in one run "
+               "that computes pass 1 once; each -o path then needs #### (the frame number zero-padded to the "
+               "count of #) or {frame}; a frame whose outputs exist is skipped, so running the command again "
+               "resumes the batch",
+       .set = [](R& o, const OptionValue& v) { o.frames = parseFrameList(v.text); }},
+      {.names = {"--fps"}, .kind = ValueKind::Real, .valueName = "F", .real = {1e-3, 1e6},
+       .defaultShown = formatNumber(R{}.fps), .needs = "--frames",
+       .help = "with --frames: frames per second; frame f shows the animation at f / F seconds (default {default})",
+       .set = assign(&R::fps)},
+      {.names = {"--overwrite"}, .needs = "--frames",
+       .help = "with --frames: render every frame again, also those whose outputs exist",
+       .set = assign(&R::overwrite)},
       {.names = {"--spp"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, 1 << 24},
        .defaultShown = sppDefaults, .help = "samples per pixel (default: {default}; unlimited under --time)",
        .set = assign(&R::samplesPerPixel)},
@@ -347,6 +361,21 @@ void checkApplicability(const RenderOptions& options, const ParsedArguments<Rend
   }
 }
 
+// Options that need another (--fps and --overwrite need --frames); previews would put
+// unfinished images where a resumed batch looks for finished frames.
+void checkFrameOptions(const RenderOptions& options, const ParsedArguments<RenderOptions>& parsed) {
+  for (const RenderSpec* spec : parsed.given) {
+    const std::string& flag = spec->names[0];
+    const bool needed = spec->needs.empty() || std::ranges::any_of(parsed.given, [&](const RenderSpec* other) {
+      return other->names[0] == spec->needs;
+    });
+    if (!needed) throw InputError("option " + flag + " needs " + spec->needs);
+    if (options.frames && flag == "--preview-every")
+      throw InputError("option --preview-every does not apply with --frames: a preview in a frame's file would "
+                       "pass for the finished frame when the batch resumes");
+  }
+}
+
 // `usage()` lines: "  NAMES VALUE" padded to the help column, the help wrapped after it.
 constexpr size_t kHelpColumn = 30, kLineWidth = 108;
 
@@ -444,6 +473,7 @@ RenderOptions parseRenderOptions(const std::vector<std::string>& args) {
                      parsed.positional[1] + "')");
   if (!parsed.positional.empty()) options.scene = parsed.positional[0];
   checkApplicability(options, parsed);
+  checkFrameOptions(options, parsed);
   return options;
 }
 

@@ -24,6 +24,10 @@ struct RenderOptions {
   std::filesystem::path scene;  // empty -> the default scene shipped in the repository
   std::string method = "final";  // final, guided, firstpass or path
   std::vector<std::string> cameras;  // names, indices or "all", in order; empty -> the first camera
+  // --frames: frames of the camera animation, in order (cli/render_frames.h); unset: a still.
+  std::optional<std::vector<int64_t>> frames;
+  double fps = 24;         // frame f shows the animation at f / fps seconds
+  bool overwrite = false;  // --frames: render frames whose outputs exist again
   std::optional<int> samplesPerPixel;
   double timeBudgetSeconds = 0;  // 0 = no wall-clock limit
   int threads = 0;               // 0 = all cores
@@ -144,6 +148,8 @@ struct OptionSpec {
   std::string defaultShown{};
   MethodSet methods = kAllMethods;  // render: the methods it applies to (else refused)
   bool tunesComputedPass1 = false;  // render: refused with --pass1, which loads a solution
+  std::string needs{};    // another option (its first name) without which this one is refused
+  std::string example{};  // Text: a valid value (for the table's tests)
   std::string help{};
   std::function<void(Options&, const OptionValue&)> set{};
 };

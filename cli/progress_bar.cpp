@@ -33,7 +33,8 @@ ProgressBar::Mode resolveForStderr(ProgressBar::Mode mode) {
   return ::isatty(STDERR_FILENO) ? ProgressBar::Mode::Bar : ProgressBar::Mode::Lines;
 }
 
-// "m:ss", or "h:mm:ss" from an hour on.
+}  // namespace
+
 std::string formatDuration(double seconds) {
   const long total = std::isfinite(seconds) && seconds > 0 ? long(seconds) : 0;
   char text[32];
@@ -43,8 +44,6 @@ std::string formatDuration(double seconds) {
     std::snprintf(text, sizeof text, "%ld:%02ld", total / 60, total % 60);
   return text;
 }
-
-}  // namespace
 
 ProgressBar::ProgressBar(Mode mode)
     : ProgressBar(resolveForStderr(mode), std::cerr, [] { return steady_clock::now(); }, terminalColumns()) {}
@@ -114,8 +113,13 @@ void ProgressBar::endStage() {
   }
 }
 
+void ProgressBar::setPrefix(std::string prefix) {
+  std::lock_guard lock(mutex_);
+  prefix_ = std::move(prefix);
+}
+
 void ProgressBar::print(bool endLine) {
-  std::string line = formatLine(last_, lastUpdateTime_ - stageStart_);
+  std::string line = prefix_ + formatLine(last_, lastUpdateTime_ - stageStart_);
   if (mode_ == Mode::Bar) {
     // A line longer than the terminal would wrap and '\r' could no longer redraw it.
     if (columns_ > 1 && int(line.size()) > columns_ - 1) line.resize(std::size_t(columns_ - 1));

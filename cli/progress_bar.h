@@ -14,6 +14,9 @@
 
 namespace twopass {
 
+// "m:ss", or "h:mm:ss" from an hour on (0:00 for anything not positive and finite).
+std::string formatDuration(double seconds);
+
 class ProgressBar {
  public:
   enum class Mode {
@@ -41,6 +44,9 @@ class ProgressBar {
   // Prints the last state if it has not been shown and ends the line. Later updates start anew.
   void finish();
 
+  // Text shown before every line, e.g. "frame 3/10 " in a batch of frames.
+  void setPrefix(std::string prefix);
+
   // The text of one line, without the '\r' or newline (exposed for tests).
   static std::string formatLine(const ProgressUpdate& update, std::chrono::steady_clock::duration elapsed);
 
@@ -53,6 +59,7 @@ class ProgressBar {
   std::ostream& out_;
   Clock clock_;
   int columns_;
+  std::string prefix_;
 
   std::mutex mutex_;
   ProgressUpdate last_;

@@ -1,8 +1,10 @@
 #include "cli/render_frames.h"
 
 #include <algorithm>
+#include <unordered_set>
 
 #include "core/error.h"
+#include "scene/camera_path.h"
 #include "scene/gltf/gltf_loader.h"
 
 namespace twopass::cli {
@@ -31,7 +33,76 @@ std::filesystem::path substitute(const std::filesystem::path& output, const std:
   return text;
 }
 
+// A frame number of --frames: digits only, at most 999,999,999.
+int64_t parseFrameNumber(const std::string& text, const std::string& item) {
+  const bool digits = !text.empty() && text.size() <= 9 && text.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits)
+    throw InputError("option --frames: '" + item + "': expected a frame number from 0 to 999999999" +
+                     (text.empty() ? std::string() : ", got '" + text + "'") +
+                     " (frames are given as N, A-B or A-BxSTEP, separated by commas)");
+  return std::stoll(text);
+}
+
 }  // namespace
+
+std::vector<int64_t> parseFrameList(const std::string& text) {
+  if (text.empty()) throw InputError("option --frames: no frames given (e.g. 1-240, 1,5,9 or 1-240x2)");
+  std::vector<int64_t> frames;
+  std::unordered_set<int64_t> seen;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    int64_t first = 0, last = 0, step = 1;
+    const size_t dash = item.find('-');
+    if (dash == std::string::npos) {
+      first = last = parseFrameNumber(item, item);
+    } else {
+      const size_t x = item.find('x', dash);
+      first = parseFrameNumber(item.substr(0, dash), item);
+      last = parseFrameNumber(item.substr(dash + 1, x == std::string::npos ? std::string::npos : x - dash - 1), item);
+      if (x != std::string::npos) {
+        step = parseFrameNumber(item.substr(x + 1), item);
+        if (step == 0) throw InputError("option --frames: '" + item + "': the step must be at least 1");
+      }
+      if (last < first)
+        throw InputError("option --frames: '" + item + "': the range runs backwards (" + std::to_string(first) +
+                         " is after " + std::to_string(last) + ")");
+    }
+    for (int64_t f = first; f <= last; f += step) {
+      if (!seen.insert(f).second) continue;
+      if (frames.size() == kMaxFrames)
+        throw InputError("option --frames: '" + text + "' makes more than " + std::to_string(kMaxFrames) + " frames");
+      frames.push_back(f);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return frames;
+}
+
+bool hasFramePlaceholder(const std::string& pattern) {
+  return pattern.find('#') != std::string::npos || pattern.find(kFramePlaceholder) != std::string::npos;
+}
+
+std::string expandFramePattern(const std::string& pattern, int64_t frame) {
+  const std::string number = std::to_string(frame);
+  std::string out;
+  for (size_t k = 0; k < pattern.size();) {
+    if (pattern[k] == '#') {
+      size_t run = 0;
+      while (k + run < pattern.size() && pattern[k + run] == '#') ++run;
+      out += std::string(run > number.size() ? run - number.size() : 0, '0') + number;
+      k += run;
+    } else if (pattern.compare(k, std::string(kFramePlaceholder).size(), kFramePlaceholder) == 0) {
+      out += number;
+      k += std::string(kFramePlaceholder).size();
+    } else {
+      out += pattern[k++];
+    }
+  }
+  return out;
+}
 
 std::vector<Frame> selectFrames(const SceneDescription& scene, const std::vector<std::string>& cameras,
                                 const std::vector<std::filesystem::path>& outputs) {
@@ -59,6 +130,7 @@ std::vector<Frame> selectFrames(const SceneDescription& scene, const std::vector
   for (const size_t index : chosen) {
     Frame frame;
     frame.camera = scene.cameras[index];
+    frame.cameraIndex = index;
     frame.label = fileSafe(frame.camera.name);
     // Two cameras whose names read the same in a file name (or none) get their index.
     const bool clash = std::any_of(chosen.begin(), chosen.end(), [&](size_t other) {
@@ -68,6 +140,28 @@ std::vector<Frame> selectFrames(const SceneDescription& scene, const std::vector
     for (const auto& output : outputs) frame.outputs.push_back(substitute(output, frame.label));
     frames.push_back(std::move(frame));
   }
+  return frames;
+}
+
+std::vector<Frame> animateFrames(const SceneDescription& scene, const std::vector<Frame>& cameras,
+                                 const std::vector<int64_t>& numbers, double fps) {
+  if (numbers.size() > 1)
+    for (const Frame& camera : cameras)
+      for (const auto& output : camera.outputs)
+        if (!hasFramePlaceholder(output.string()))
+          throw InputError("output '" + output.string() + "': " + std::to_string(numbers.size()) +
+                           " frames would all write it; put #### (the frame number, zero-padded to as many digits "
+                           "as there are #) or " + kFramePlaceholder + " in the file name");
+  std::vector<Frame> frames;
+  frames.reserve(numbers.size() * cameras.size());
+  for (const int64_t number : numbers)
+    for (const Frame& camera : cameras) {
+      Frame frame = camera;
+      frame.number = number;
+      frame.camera = cameraAt(scene, camera.cameraIndex, double(number) / fps);
+      for (auto& output : frame.outputs) output = expandFramePattern(output.string(), number);
+      frames.push_back(std::move(frame));
+    }
   return frames;
 }
 

@@ -157,6 +157,18 @@ void expectRangeHolds(Parse parse, const Args& prefix, const std::string& flag, 
   }
 }
 
+template <typename Options>
+Args withValidValue(const OptionSpec<Options>& spec);
+
+// The option `spec` needs (OptionSpec::needs) with a valid value; none when it needs none.
+template <typename Options>
+Args withNeeded(const OptionTable<Options>& table, const OptionSpec<Options>& spec) {
+  if (spec.needs.empty()) return {};
+  const auto needed = std::ranges::find_if(table, [&](const auto& other) { return other.names[0] == spec.needs; });
+  EXPECT_NE(needed, table.end()) << spec.names[0] << " needs the unknown " << spec.needs;
+  return needed == table.end() ? Args{} : withValidValue(*needed);
+}
+
 template <typename Options, typename Parse>
 void expectEveryRangeHolds(const OptionTable<Options>& table, Parse parse, const Args& prefix,
                            bool withMethod) {
@@ -164,6 +176,7 @@ void expectEveryRangeHolds(const OptionTable<Options>& table, Parse parse, const
     const std::string& flag = spec.names[0];
     Args start = prefix;
     if (withMethod) start.insert(start.end(), {"--method", firstMethodOf(spec.methods)});
+    for (const auto& arg : withNeeded(table, spec)) start.push_back(arg);
     if (spec.kind == ValueKind::Whole) {
       if (spec.whole.minimum > 0) expectRangeHolds(parse, start, flag, std::to_string(spec.whole.minimum - 1));
       if (spec.whole.maximum < UINT64_MAX) expectRangeHolds(parse, start, flag, std::to_string(spec.whole.maximum + 1));
@@ -211,7 +224,7 @@ Args withValidValue(const OptionSpec<Options>& spec) {
     case ValueKind::Float: return {flag, realText(spec.real.minimum)};
     case ValueKind::Choice: return {flag, spec.choices.back()};
     case ValueKind::Resolution: return {flag, "8x8"};
-    default: return {flag, "x"};
+    default: return {flag, spec.example.empty() ? "x" : spec.example};
   }
 }
 
@@ -220,6 +233,7 @@ TEST(OptionsTable, MethodSpecificOptionsRefuseOtherMethods) {
   for (const auto& spec : renderOptionTable()) {
     for (const char* method : {"final", "guided", "firstpass", "path"}) {
       Args args = {"--method", method};
+      for (const auto& arg : withNeeded(renderOptionTable(), spec)) args.push_back(arg);
       for (const auto& arg : withValidValue(spec)) args.push_back(arg);
       const std::string message = refusal(parseRender, args);
       if (spec.methods & methodFromName(method)) {
