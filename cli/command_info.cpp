@@ -144,6 +144,9 @@ int runInfo(const InfoOptions& options) {
     out << "  [" << i << "] " << c.name << " at " << formatVec(c.position) << " looking " << formatVec(c.forward)
         << ", vertical fov " << c.yfov * 180 / kPi << " deg";
     if (c.aspectRatio > 0) out << ", aspect " << c.aspectRatio;
+    if (i < scene.cameraPaths.size() && scene.cameraPaths[i].animated())
+      out << ", animated (keys from " << scene.cameraPaths[i].firstKeySeconds << " to "
+          << scene.cameraPaths[i].lastKeySeconds << " s; at rest as shown)";
     out << "\n";
   }
   const Bounds3 bounds = scene.bounds();

@@ -136,6 +136,15 @@ TEST(CliBatch, AStillCameraChangesItsNoiseFromFrameToFrame) {
   EXPECT_EQ(metadata(dir / "still.exr", "frame"), "");
 }
 
+TEST(CliBatch, InfoSaysWhichCamerasMove) {
+  const auto dir = freshTestDir("batch-info");
+  writeAnimatedScene(dir);
+  const CommandResult r = runTwopass("info anim.gltf", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("animated (keys from 0 to 1 s; at rest as shown)"), std::string::npos) << r.out;
+  EXPECT_EQ(countOf(r.out, "animated"), 1u) << r.out;
+}
+
 TEST(CliBatch, EveryCameraOfEveryFrame) {
   const auto dir = freshTestDir("batch-cameras");
   writeAnimatedScene(dir);
@@ -260,10 +269,18 @@ TEST(CliBatch, AKilledBatchResumesToTheUninterruptedFrames) {
     expectOnlyCompleteFrames(dir / "out");
     size_t frames = 0;
     for (const std::string& name : filesIn(dir / "out")) frames += name[0] != '.';
-    if (running) EXPECT_LT(frames, 8u);  // the kill landed within the batch
+    if (running) {
+      EXPECT_LT(frames, 8u);  // the kill landed within the batch
+    }
     std::cerr << "killed after \"" << kill.text << "\" x" << kill.times << ": " << frames << " of 8 frames\n";
   }
   EXPECT_TRUE(killedOnce);
+  // What a SIGKILL during a write leaves: a temporary sibling of a frame still missing.
+  for (const std::string& name : frameFiles())
+    if (!fs::exists(dir / "out" / name)) {
+      std::ofstream(dir / "out" / ("." + name.substr(0, 6) + ".tmp-99999-1-2.exr")) << "cut short";
+      break;
+    }
   const Running last = spawnTwopass(dir, kBatch, "err.txt");
   ASSERT_EQ(reap(last), 0) << readText(last.err);
   std::set<std::string> expected;

@@ -103,6 +103,25 @@ TEST(ExrOutput, WritingOverAnExistingFileReplacesItAndLeavesNoTemporary) {
   EXPECT_EQ(folder.entries(), std::vector<std::string>{"frame.exr"});
 }
 
+// What a write killed before its rename leaves is removed; other hidden files, and the
+// temporaries of other outputs, are not.
+TEST(ExrOutput, TemporariesOfAKilledWriteAreRemovedAndNothingElse) {
+  ScratchFolder folder;
+  const std::filesystem::path path = folder / "f.0003.exr";
+  RenderedImage image = testing::uniformImage(3, 2, 0.1f, 0.2f, 0.3f);
+  image.metadata = {{"frame", "3"}, {"sceneHash", "0123456789abcdef"}};
+  writeImage(image, path, {});
+  for (const char* name : {".f.0003.tmp-123-45-678.exr", ".f.0003.tmp-9-9-9.exr", ".f.0003.tmp-x.exr",
+                           ".f.0004.tmp-123-45-678.exr", ".f.0003.tmp-123-45-678.png"})
+    std::ofstream(folder / name) << "cut short";
+  EXPECT_EQ(removeTemporarySiblings(path), 2u);
+  std::vector<std::string> left = folder.entries();
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{".f.0003.tmp-123-45-678.png", ".f.0003.tmp-x.exr",
+                                            ".f.0004.tmp-123-45-678.exr", "f.0003.exr"}));
+  EXPECT_EQ(sorted(readImageMetadata(path)), sorted(image.metadata));
+}
+
 // A write that fails half-way (the file-size limit stops it: unlike permissions, this holds
 // for root too) must leave the old file untouched and remove its temporary file. Both
 // formats: OIIO's own PNG writer would not even notice the failure.
