@@ -463,27 +463,23 @@ class Scene:
         """Glass holding an absorbing medium (KHR_materials_volume on a closed, outward mesh):
         sigma_a = ln(1 / attenuation_color) / attenuation_distance per channel (1/m).
         thickness: thicknessFactor (> 0 marks a closed volume; its value is not used by twopass)."""
-        self.extensions |= {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume"}
-        return self._material(name, {
-            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
-                                     "roughnessFactor": 0.0},
-            "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
-                           "KHR_materials_ior": {"ior": ior},
-                           "KHR_materials_volume": {
-                               "thicknessFactor": _r(thickness),
-                               "attenuationDistance": _r(attenuation_distance),
-                               "attenuationColor": [_r(c) for c in attenuation_color]}}})
+        return self._volume_glass(name, ior, {"thicknessFactor": _r(thickness),
+                                              "attenuationDistance": _r(attenuation_distance),
+                                              "attenuationColor": [_r(c) for c in attenuation_color]})
 
     def clear_glass_volume(self, name, ior=1.5, thickness=0.01):
         """Glass whose closed, outward mesh is a volume of clear glass (KHR_materials_volume without
         attenuation): a medium of zeros, so that media nested inside it stack correctly."""
+        return self._volume_glass(name, ior, {"thicknessFactor": _r(thickness)})
+
+    def _volume_glass(self, name, ior, volume):
         self.extensions |= {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_volume"}
         return self._material(name, {
             "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
                                      "roughnessFactor": 0.0},
             "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
                            "KHR_materials_ior": {"ior": ior},
-                           "KHR_materials_volume": {"thicknessFactor": _r(thickness)}}})
+                           "KHR_materials_volume": volume}})
 
     def medium(self, name, sigma_a, sigma_s, g=0.0):
         """Invisible boundary (transmission 1, ior 1.0) of a homogeneous medium given exactly by the

@@ -19,6 +19,7 @@
 
 #include "cli_runner.h"
 #include "image/image_output.h"
+#include "tests/gltf/gltf_test_util.h"
 
 extern char** environ;
 
@@ -29,19 +30,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string base64(const std::vector<float>& values) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::vector<uint8_t> data(values.size() * 4);
   std::memcpy(data.data(), values.data(), data.size());
-  std::string out;
-  for (size_t i = 0; i < data.size(); i += 3) {
-    const uint32_t n = uint32_t(data[i]) << 16 | (i + 1 < data.size() ? uint32_t(data[i + 1]) << 8 : 0) |
-                       (i + 2 < data.size() ? uint32_t(data[i + 2]) : 0);
-    out += table[n >> 18 & 63];
-    out += table[n >> 12 & 63];
-    out += i + 1 < data.size() ? table[n >> 6 & 63] : '=';
-    out += i + 2 < data.size() ? table[n & 63] : '=';
-  }
-  return out;
+  return gltf_test::base64(data);
 }
 
 // The tiny scene whose camera "cam" dollies in and turns over its first second (LINEAR
