@@ -1,19 +1,11 @@
 // Several cameras in one `twopass render`: every frame as its own run would make it, one
 // output per camera through {camera}, and the mistakes caught before any work.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cli_runner.h"
-
-extern char** environ;
 
 namespace twopass::test {
 namespace {
@@ -111,33 +103,19 @@ TEST(CliFrames, WithoutOutputsEachFrameIsNamedAfterSceneAndCamera) {
 TEST(CliFrames, AnInterruptEndsTheBatchAfterTheCurrentFrame) {
   const auto dir = freshTestDir("frames-interrupt");
   const fs::path scene = writeThreeCameraScene(dir);
-  const std::string exe = twopassExecutable().string();
-  const std::string output = (dir / "frame_{camera}.exr").string();
-  std::vector<std::string> args = {exe,  "render", scene.string(), "--method", "path",   "--camera", "all", "--spp",
-                                   "1000000", "--resolution", "64x64", "-o", output, "--quiet"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  kill(pid, SIGINT);
-  int status = 0, exitCode = -1;
-  for (int waited = 0; waited < 600; ++waited) {
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (exitCode == -1) {
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-  }
+  // Progress goes to a file: one plain line as each stage starts (cli/progress_bar.h).
+  BackgroundTwopass run({"render", scene.string(), "--method", "path", "--camera", "all", "--spp", "1000000",
+                         "--resolution", "64x64", "-o", (dir / "frame_{camera}.exr").string()},
+                        dir / "stderr.txt");
+  ASSERT_TRUE(run.started());
+  // The first frame has begun rendering (its first tile is done).
+  ASSERT_TRUE(run.waitForStderr("path [")) << run.err();
+  const int exitCode = run.interruptAndWait();
   EXPECT_EQ(exitCode, 3);
   EXPECT_TRUE(fs::exists(dir / "frame_cam.exr"));
   EXPECT_FALSE(fs::exists(dir / "frame_side.exr"));
   EXPECT_FALSE(fs::exists(dir / "frame____up.exr"));
+  EXPECT_EQ(run.err().find("frame 2 of 3"), std::string::npos) << run.err();
 }
 
 }  // namespace

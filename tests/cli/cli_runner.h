@@ -1,13 +1,21 @@
 // Runs build/twopass as a user would, capturing exit code, stdout and stderr.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
 
 namespace twopass::test {
 
@@ -47,6 +55,74 @@ inline CommandResult runTwopass(const std::string& arguments, const std::filesys
   result.err = readText(errFile);
   return result;
 }
+
+// `twopass ARGS...` started in the background with its stderr in a file, for tests that act
+// on what it prints (e.g. interrupt it once a render has started). Waits are for events,
+// bounded only so that a broken build cannot hang the suite; no test asserts on time.
+class BackgroundTwopass {
+ public:
+  BackgroundTwopass(const std::vector<std::string>& arguments, const std::filesystem::path& errFile)
+      : errFile_(errFile) {
+    std::vector<std::string> args = {twopassExecutable().string()};
+    args.insert(args.end(), arguments.begin(), arguments.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, errFile_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, args[0].c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = 0;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~BackgroundTwopass() {
+    if (pid_ > 0 && exitCode_ == kRunning) {
+      kill(pid_, SIGKILL);
+      int status = 0;
+      waitpid(pid_, &status, 0);
+    }
+  }
+  BackgroundTwopass(const BackgroundTwopass&) = delete;
+  BackgroundTwopass& operator=(const BackgroundTwopass&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  std::string err() const { return readText(errFile_); }
+
+  // True once stderr holds `text`; false if the process ended first (or after ten minutes).
+  bool waitForStderr(const std::string& text) {
+    for (int polls = 0; polls < 60000; ++polls) {
+      if (err().find(text) != std::string::npos) return true;
+      if (pollExit()) return err().find(text) != std::string::npos;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+
+  // Sends SIGINT and returns the exit code; -1 for a death by signal or if it has not ended
+  // within ten minutes of the interrupt (then it is killed).
+  int interruptAndWait() {
+    if (pid_ <= 0) return -1;
+    if (exitCode_ == kRunning) kill(pid_, SIGINT);
+    for (int polls = 0; polls < 60000 && !pollExit(); ++polls) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return exitCode_ == kRunning ? -1 : exitCode_;
+  }
+
+ private:
+  static constexpr int kRunning = -2;
+
+  bool pollExit() {
+    if (exitCode_ != kRunning) return true;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
+    exitCode_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return true;
+  }
+
+  std::filesystem::path errFile_;
+  pid_t pid_ = 0;
+  int exitCode_ = kRunning;
+};
 
 // A small valid scene: a 1 m floor quad, a 0.5 m emissive quad 1 m above facing down, a camera.
 inline std::string tinySceneGltf() {

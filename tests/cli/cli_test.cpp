@@ -1,17 +1,8 @@
 // The `twopass` command as a user meets it: exit codes, messages naming the problem,
 // outputs written completely or not at all.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <thread>
 
 #include "cli_runner.h"
-
-extern char** environ;
 
 namespace twopass::test {
 namespace {
@@ -132,29 +123,20 @@ TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
 }
 
 // Starts `twopass render` on the tiny scene with an unreachable sample count, interrupts it
-// after `delay`, and returns its exit status (-1 if it did not end within a minute of the
-// interrupt: cancellation must be noticed within one tile of one pass).
-int interruptRender(const fs::path& dir, const std::string& method, std::chrono::milliseconds delay) {
+// once the progress of `stage` has been printed (the first tile of that stage is done), and
+// returns its exit status (-1 for a death by signal or no end after the interrupt:
+// cancellation must be noticed within one tile of one pass).
+int interruptRender(const fs::path& dir, const std::string& method, const std::string& stage) {
   const auto scene = writeTinyScene(dir);
-  const std::string exe = twopassExecutable().string();
-  const std::string output = (dir / "partial.exr").string();
-  std::vector<std::string> args = {exe,     "render",       scene.string(), "--method", method, "--spp",
-                                   "1000000", "--resolution", "64x64",        "-o",       output, "--quiet"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  std::this_thread::sleep_for(delay);
-  kill(pid, SIGINT);
-  int status = 0;
-  for (int waited = 0; waited < 600; ++waited) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
+  // Progress goes to a file, so one plain line per stage start (cli/progress_bar.h); the
+  // file lives beside the folder, which must hold nothing but the scene and the image.
+  const fs::path errFile = dir.string() + ".stderr.txt";
+  BackgroundTwopass run({"render", scene.string(), "--method", method, "--spp", "1000000", "--resolution", "64x64",
+                         "-o", (dir / "partial.exr").string()},
+                        errFile);
+  if (!run.started()) return -1;
+  EXPECT_TRUE(run.waitForStderr(stage + " [")) << run.err();
+  return run.interruptAndWait();
 }
 
 void expectOnlyThePartialImageLeft(const fs::path& dir) {
@@ -167,13 +149,13 @@ void expectOnlyThePartialImageLeft(const fs::path& dir) {
 
 TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
   const auto dir = freshTestDir("interrupt");
-  EXPECT_EQ(interruptRender(dir, "path", std::chrono::milliseconds(1500)), 3);
+  EXPECT_EQ(interruptRender(dir, "path", "path"), 3);
   expectOnlyThePartialImageLeft(dir);
 }
 
 TEST(Cli, InterruptDuringTheFinalGatherWritesThePartialImageAndExitsThree) {
   const auto dir = freshTestDir("interrupt-final");
-  EXPECT_EQ(interruptRender(dir, "final", std::chrono::milliseconds(4000)), 3);
+  EXPECT_EQ(interruptRender(dir, "final", "pass2"), 3);
   expectOnlyThePartialImageLeft(dir);
 }
 
