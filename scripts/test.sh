@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Quick start 2: set up what is missing, build, run the whole test suite through ctest.
+# Quick start 2 (what .ci/run runs, with --sanitize): set up what is missing, build, run the
+# whole test suite through ctest.
 #   scripts/test.sh [--sanitize] [CTEST ARGS...]
-# --sanitize (what .ci/run runs): then the same suite again, built with AddressSanitizer
+# --sanitize: then the same suite again, built with AddressSanitizer
 # (leaks included) and UndefinedBehaviorSanitizer in build-sanitize/; any finding fails its
 # test. The remaining arguments go to both ctest runs (e.g. -R Cli).
 set -euo pipefail
