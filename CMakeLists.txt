@@ -15,6 +15,8 @@ option(TWOPASS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TWOPASS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # The second suite of `scripts/test.sh --sanitize`, in build-sanitize/.
 option(TWOPASS_SANITIZE "Build with AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer harnesses of tests/fuzz/ (clang only), in build-fuzz/ by scripts/fuzz.sh.
+option(TWOPASS_FUZZ "Build the libFuzzer harnesses (clang), everything with ASan + UBSan" OFF)
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
@@ -46,7 +48,18 @@ target_compile_options(twopass_warnings INTERFACE -Wall -Wextra)
 # core/sanitizer_options.cpp, compiled into every executable, sets the runtime options
 # (halt on error, leaks, stack traces, a distinct exit code) for ctest, for the `twopass`
 # the CLI tests spawn and for a run by hand alike.
-if(TWOPASS_SANITIZE)
+if(TWOPASS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TWOPASS_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for the fuzzer in every project library; the harnesses add libFuzzer's main.
+  set(sanitize_flags -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                     -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_compile_options(twopass_warnings INTERFACE -fsanitize=fuzzer-no-link ${sanitize_flags})
+  target_link_options(twopass_warnings INTERFACE ${sanitize_flags})
+  target_sources(twopass_warnings INTERFACE
+    $<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:${PROJECT_SOURCE_DIR}/core/sanitizer_options.cpp>)
+elseif(TWOPASS_SANITIZE)
   # GCC's "undefined" leaves out float-cast-overflow: a NaN or huge float made an integer (a
   # pixel, a bin, an index) is undefined behaviour too.
   set(sanitize_flags -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
@@ -89,6 +102,9 @@ if(TWOPASS_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(TWOPASS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(TWOPASS_BUILD_BENCH)
   find_package(benchmark QUIET)

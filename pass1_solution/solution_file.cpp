@@ -221,6 +221,19 @@ void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
   if (error) throw SystemError(file.string() + ": cannot move the pass-1 solution into place: " + error.message());
 }
 
+std::vector<unsigned char> solutionFileAround(const unsigned char* payload, size_t bytes) {
+  std::vector<unsigned char> file(kHeaderBytes + bytes);
+  const uint32_t version = kSolutionFileVersion, reserved = 0;
+  const uint64_t payloadBytes = bytes, sum = checksum(payload, bytes);
+  std::memcpy(file.data(), kMagic, 8);
+  std::memcpy(file.data() + 8, &version, 4);
+  std::memcpy(file.data() + 12, &reserved, 4);
+  std::memcpy(file.data() + 16, &payloadBytes, 8);
+  std::memcpy(file.data() + 24, &sum, 8);
+  if (bytes) std::memcpy(file.data() + kHeaderBytes, payload, bytes);
+  return file;
+}
+
 Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary | std::ios::ate);
@@ -233,6 +246,10 @@ Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene&
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
     throw InputError(name + ": cannot read the pass-1 solution file");
+  return readSolution(bytes, name, scene);
+}
+
+Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene) {
   Reader header(bytes.data(), bytes.size(), name);
   if (bytes.size() < kHeaderBytes) header.fail("truncated (no header)");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) header.fail("is not a twopass pass-1 solution (bad magic)");

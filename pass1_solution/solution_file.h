@@ -9,6 +9,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "pass1_solution/pass1_solution.h"
 
@@ -28,5 +30,11 @@ void saveSolution(const Pass1Solution& solution, const std::filesystem::path& fi
 // missing, truncated, corrupt (checksum, out-of-range indices), of another version, or
 // was computed for another scene.
 Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene);
+// The same from the bytes of a file; `name` is the file named in the messages.
+Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene);
+
+// A file's bytes around `payload`: the header with its version, size and checksum (for the
+// fuzzer and the tests, which make files the checksum lets through).
+std::vector<unsigned char> solutionFileAround(const unsigned char* payload, size_t bytes);
 
 }  // namespace twopass

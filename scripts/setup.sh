@@ -2,8 +2,12 @@
 # Installs whatever of twopass's Debian 12 packages is missing (idempotent), then configures
 # and builds in Release into build/. Nothing is downloaded except through apt-get and, for
 # the scene validator only, npm (see scripts/validate-scenes.sh).
+#   scripts/setup.sh [--fuzz]
+# --fuzz (what scripts/fuzz.sh passes): also clang and its libFuzzer/sanitizer runtimes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+fuzz=0
+if [ "${1:-}" = "--fuzz" ]; then fuzz=1; fi
 
 packages=(
   build-essential cmake ninja-build pkg-config git python3
@@ -14,6 +18,9 @@ packages=(
   fonts-dejavu-core
 )
 # fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
+# clang, libclang-rt-14-dev: libFuzzer and clang's ASan/UBSan runtimes, for tests/fuzz/ only
+# (GCC has no libFuzzer).
+if ((fuzz)); then packages+=(clang libclang-rt-14-dev); fi
 # node and npm run the Khronos glTF validator over scenes/; a machine that already has
 # them (any recent version) keeps its own.
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
