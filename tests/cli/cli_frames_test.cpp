@@ -27,8 +27,7 @@ fs::path writeThreeCameraScene(const fs::path& dir) {
 }
 
 bool identicalPixels(const fs::path& a, const fs::path& b, const fs::path& dir) {
-  const CommandResult r = runTwopass("compare '" + a.string() + "' '" + b.string() + "'", dir);
-  return r.exitCode == 0 && r.out.find("RMSE:                0\n") != std::string::npos;
+  return compareRmse(a.string(), b.string(), dir) == 0.0;
 }
 
 TEST(CliFrames, EveryCameraInOneRunIsTheImageItsOwnRunMakes) {

@@ -22,9 +22,7 @@ TEST(CliPass1, SavedSolutionRendersTheSameImageAsComputingIt) {
       "render tiny.gltf --method firstpass --particles 20000 --resolution 24x24 --preview-every 1 -o computed.exr -q",
       dir);
   ASSERT_EQ(computed.exitCode, 0) << computed.err;
-  const CommandResult same = runTwopass("compare loaded.exr computed.exr --json", dir);
-  ASSERT_EQ(same.exitCode, 0) << same.err;
-  EXPECT_NE(same.out.find("\"rmse\": 0"), std::string::npos) << same.out;
+  EXPECT_EQ(compareRmse("loaded.exr", "computed.exr", dir), 0.0);
 }
 
 TEST(CliPass1, CorruptOrForeignSolutionIsBadInput) {

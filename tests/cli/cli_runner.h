@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 extern char** environ;
 
@@ -54,6 +57,16 @@ inline CommandResult runTwopass(const std::string& arguments, const std::filesys
   result.out = readText(outFile);
   result.err = readText(errFile);
   return result;
+}
+
+// `twopass compare IMAGE REFERENCE --json` run in `dir`: the parsed RMSE, NaN when the command
+// fails or prints no number (so that EXPECT_EQ(..., 0.0) fails then too).
+inline double compareRmse(const std::string& image, const std::string& reference, const std::filesystem::path& dir) {
+  const CommandResult r = runTwopass("compare '" + image + "' '" + reference + "' --json", dir);
+  if (r.exitCode != 0) return std::nan("");
+  const nlohmann::json json = nlohmann::json::parse(r.out, nullptr, false);
+  if (json.is_discarded() || !json.contains("rmse") || !json.at("rmse").is_number()) return std::nan("");
+  return json.at("rmse").get<double>();
 }
 
 // `twopass ARGS...` started in the background with its stderr in a file, for tests that act

@@ -85,7 +85,7 @@ TEST(Cli, MalformedJsonNamesLineAndColumn) {
   const CommandResult r = runTwopass("render broken.gltf -o out.exr", dir);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("broken.gltf"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("3"), std::string::npos) << "no line number in: " << r.err;
+  EXPECT_NE(r.err.find("broken.gltf:3:"), std::string::npos) << "no line number in: " << r.err;
   EXPECT_FALSE(fs::exists(dir / "out.exr"));
 }
 
@@ -103,8 +103,8 @@ TEST(Cli, InfoDescribesTheScene) {
   writeTinyScene(dir);
   const CommandResult r = runTwopass("info tiny.gltf", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find("triangles: 4"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("2 emissive triangles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\ntriangles: 4\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lights: 2 emissive triangles"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cam"), std::string::npos) << r.out;
 }
 
@@ -114,12 +114,8 @@ TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 1 -o one.exr -q", dir).exitCode, 0);
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 2 -o two.exr -q", dir).exitCode, 0);
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --seed 7 -o other.exr -q", dir).exitCode, 0);
-  const CommandResult same = runTwopass("compare one.exr two.exr --json", dir);
-  ASSERT_EQ(same.exitCode, 0) << same.err;
-  EXPECT_NE(same.out.find("\"rmse\": 0"), std::string::npos) << same.out;
-  const CommandResult different = runTwopass("compare other.exr one.exr", dir);
-  ASSERT_EQ(different.exitCode, 0) << different.err;
-  EXPECT_EQ(different.out.find("rmse 0\n"), std::string::npos) << different.out;
+  EXPECT_EQ(compareRmse("one.exr", "two.exr", dir), 0.0);
+  EXPECT_GT(compareRmse("other.exr", "one.exr", dir), 0.0);
 }
 
 // Starts `twopass render` on the tiny scene with an unreachable sample count, interrupts it
