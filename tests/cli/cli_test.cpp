@@ -1,17 +1,8 @@
 // The `twopass` command as a user meets it: exit codes, messages naming the problem,
 // outputs written completely or not at all.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <thread>
 
 #include "cli_runner.h"
-
-extern char** environ;
 
 namespace twopass::test {
 namespace {
@@ -94,7 +85,7 @@ TEST(Cli, MalformedJsonNamesLineAndColumn) {
   const CommandResult r = runTwopass("render broken.gltf -o out.exr", dir);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("broken.gltf"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("3"), std::string::npos) << "no line number in: " << r.err;
+  EXPECT_NE(r.err.find("broken.gltf:3:"), std::string::npos) << "no line number in: " << r.err;
   EXPECT_FALSE(fs::exists(dir / "out.exr"));
 }
 
@@ -112,8 +103,8 @@ TEST(Cli, InfoDescribesTheScene) {
   writeTinyScene(dir);
   const CommandResult r = runTwopass("info tiny.gltf", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.out.find("triangles: 4"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("2 emissive triangles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\ntriangles: 4\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lights: 2 emissive triangles"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cam"), std::string::npos) << r.out;
 }
 
@@ -123,38 +114,25 @@ TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 1 -o one.exr -q", dir).exitCode, 0);
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --threads 2 -o two.exr -q", dir).exitCode, 0);
   ASSERT_EQ(runTwopass("render tiny.gltf --spp 8 --resolution 32x32 --seed 7 -o other.exr -q", dir).exitCode, 0);
-  const CommandResult same = runTwopass("compare one.exr two.exr --json", dir);
-  ASSERT_EQ(same.exitCode, 0) << same.err;
-  EXPECT_NE(same.out.find("\"rmse\": 0"), std::string::npos) << same.out;
-  const CommandResult different = runTwopass("compare other.exr one.exr", dir);
-  ASSERT_EQ(different.exitCode, 0) << different.err;
-  EXPECT_EQ(different.out.find("rmse 0\n"), std::string::npos) << different.out;
+  EXPECT_EQ(compareRmse("one.exr", "two.exr", dir), 0.0);
+  EXPECT_GT(compareRmse("other.exr", "one.exr", dir), 0.0);
 }
 
 // Starts `twopass render` on the tiny scene with an unreachable sample count, interrupts it
-// after `delay`, and returns its exit status (-1 if it did not end within a minute of the
-// interrupt: cancellation must be noticed within one tile of one pass).
-int interruptRender(const fs::path& dir, const std::string& method, std::chrono::milliseconds delay) {
+// once the progress of `stage` has been printed (the first tile of that stage is done), and
+// returns its exit status (-1 for a death by signal or no end after the interrupt:
+// cancellation must be noticed within one tile of one pass).
+int interruptRender(const fs::path& dir, const std::string& method, const std::string& stage) {
   const auto scene = writeTinyScene(dir);
-  const std::string exe = twopassExecutable().string();
-  const std::string output = (dir / "partial.exr").string();
-  std::vector<std::string> args = {exe,     "render",       scene.string(), "--method", method, "--spp",
-                                   "1000000", "--resolution", "64x64",        "-o",       output, "--quiet"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  std::this_thread::sleep_for(delay);
-  kill(pid, SIGINT);
-  int status = 0;
-  for (int waited = 0; waited < 600; ++waited) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
+  // Progress goes to a file, so one plain line per stage start (cli/progress_bar.h); the
+  // file lives beside the folder, which must hold nothing but the scene and the image.
+  const fs::path errFile = dir.string() + ".stderr.txt";
+  BackgroundTwopass run({"render", scene.string(), "--method", method, "--spp", "1000000", "--resolution", "64x64",
+                         "-o", (dir / "partial.exr").string()},
+                        errFile);
+  if (!run.started()) return -1;
+  EXPECT_TRUE(run.waitForStderr(stage + " [")) << run.err();
+  return run.interruptAndWait();
 }
 
 void expectOnlyThePartialImageLeft(const fs::path& dir) {
@@ -167,13 +145,13 @@ void expectOnlyThePartialImageLeft(const fs::path& dir) {
 
 TEST(Cli, InterruptWritesThePartialImageAndExitsThree) {
   const auto dir = freshTestDir("interrupt");
-  EXPECT_EQ(interruptRender(dir, "path", std::chrono::milliseconds(1500)), 3);
+  EXPECT_EQ(interruptRender(dir, "path", "path"), 3);
   expectOnlyThePartialImageLeft(dir);
 }
 
 TEST(Cli, InterruptDuringTheFinalGatherWritesThePartialImageAndExitsThree) {
   const auto dir = freshTestDir("interrupt-final");
-  EXPECT_EQ(interruptRender(dir, "final", std::chrono::milliseconds(4000)), 3);
+  EXPECT_EQ(interruptRender(dir, "final", "pass2"), 3);
   expectOnlyThePartialImageLeft(dir);
 }
 
