@@ -1,6 +1,7 @@
 // The pass-1 solution file: a round trip keeps every bit; other scenes, truncation,
 // corruption and other versions are rejected with InputError.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
@@ -14,8 +15,11 @@
 namespace twopass {
 namespace {
 
+// One set of files per test process: ctest runs each test of the suite as its own process, in
+// parallel, and each process writes the suite's solution again.
 std::filesystem::path temporaryFile(const std::string& name) {
-  return std::filesystem::path(TWOPASS_BINARY_DIR) / ("pass1_test_" + name + ".p1");
+  return std::filesystem::path(TWOPASS_BINARY_DIR) /
+         ("pass1_test_" + name + "_" + std::to_string(long(getpid())) + ".p1");
 }
 
 std::vector<char> readBytes(const std::filesystem::path& file) {
@@ -38,6 +42,7 @@ class Pass1SolutionFile : public ::testing::Test {
     saveSolution(*solution_, temporaryFile("good"));
   }
   static void TearDownTestSuite() {
+    for (const char* name : {"good", "bad"}) std::filesystem::remove(temporaryFile(name));
     delete solution_;
     delete scene_;
   }
