@@ -53,6 +53,10 @@ int main(int argc, char** argv) {
   activeCancelToken.store(&cancel);
   std::signal(SIGINT, onInterrupt);
   std::signal(SIGTERM, onInterrupt);
+  // Past a file-size limit (ulimit -f, a farm's quota) the kernel would kill the process with
+  // SIGXFSZ in the middle of a write, leaving the temporary file behind; ignored, the write
+  // fails with EFBIG and takes the ordinary path: an error, exit 2, the temporary removed.
+  std::signal(SIGXFSZ, SIG_IGN);
   int code = twopass::kExitSystemError;
   try {
     code = dispatch(command, args, cancel);

@@ -92,11 +92,13 @@ fs::path temporarySibling(const fs::path& path) {
 
 // Writes `bytes` to a new file `target` and forces them to disk, checking every call: OIIO's
 // PNG writer does not notice a failed write (a full disk would leave a truncated PNG), so
-// images are encoded in memory and the file I/O happens here.
-void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& bytes) {
+// images are encoded in memory and the file I/O happens here. Messages name `output`, the
+// file the user asked for, of which `target` is the temporary.
+void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& bytes, const fs::path& output) {
   const int descriptor = ::open(target.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (descriptor < 0)
-    throw SystemError("cannot create '" + target.string() + "': " + std::system_category().message(errno));
+    throw SystemError("cannot write '" + output.string() + "' (creating '" + target.string() +
+                      "'): " + std::system_category().message(errno));
   int error = 0;
   for (std::size_t written = 0; written < bytes.size() && !error;) {
     const ssize_t count = ::write(descriptor, bytes.data() + written, bytes.size() - written);
@@ -111,7 +113,7 @@ void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& 
   if (::close(descriptor) != 0 && !error) error = errno;
   if (error) {
     ::unlink(target.c_str());  // ours: created above with O_EXCL
-    throw SystemError("cannot write '" + target.string() + "': " + std::system_category().message(error));
+    throw SystemError("cannot write '" + output.string() + "': " + std::system_category().message(error));
   }
 }
 
@@ -297,7 +299,7 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
       png ? encodePng(encodeForDisplay(image, display), image, path) : encodeExr(image, path);
 
   const fs::path temporary = temporarySibling(path);
-  writeFileDurably(temporary, bytes);  // removes its file when it fails
+  writeFileDurably(temporary, bytes, path);  // removes its file when it fails
   std::error_code error;
   fs::rename(temporary, path, error);  // atomic on POSIX: readers see the old or the new file
   if (error) {

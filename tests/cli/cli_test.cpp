@@ -1,6 +1,7 @@
 // The `twopass` command as a user meets it: exit codes, messages naming the problem,
 // outputs written completely or not at all.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include "cli_runner.h"
 
@@ -96,6 +97,28 @@ TEST(Cli, FailedRenderLeavesExistingOutputUntouched) {
   const CommandResult r = runTwopass("render tiny.gltf --camera missing -o out.exr", dir);
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_EQ(readText(dir / "out.exr"), "previous image");
+}
+
+// A file-size limit (ulimit -f, a quota) reached in the middle of writing the image: exit 2
+// naming the output, no temporary left, the existing file intact. (Without SIGXFSZ ignored the
+// kernel killed twopass mid-write and left the temporary behind.)
+TEST(Cli, AFileSizeLimitMidWriteLeavesNothingHalfWritten) {
+  const auto dir = freshTestDir("file-size-limit");
+  writeTinyScene(dir);
+  std::ofstream(dir / "out.exr") << "previous image";
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  rlimit limited = before;
+  limited.rlim_cur = 16 * 1024;  // a 128x128 EXR with its layers is well above this
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limited), 0);
+  const CommandResult r =
+      runTwopass("render tiny.gltf --method path --spp 1 --resolution 128x128 -o out.exr --quiet", dir);
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &before), 0);
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("cannot write 'out.exr': File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(readText(dir / "out.exr"), "previous image");
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".out.tmp"), std::string::npos) << entry.path();
 }
 
 TEST(Cli, InfoDescribesTheScene) {
