@@ -109,9 +109,13 @@ TEST(ProgressBar, LinesModePrintsStageStartsEveryFiveSecondsAndTheLastState) {
   bar.finish();
   const std::vector<std::string> lines = splitLines(out.str());
   ASSERT_EQ(lines.size(), 5u) << out.str();
-  EXPECT_NE(lines[0].find("iter 0"), std::string::npos);
-  EXPECT_NE(lines[1].find("iter 5"), std::string::npos);
-  EXPECT_NE(lines[2].find("iter 10"), std::string::npos);
+  // Each line ends in its detail (a search for "iter 5" would also pass "iter 50").
+  const auto endsWith = [](const std::string& line, const std::string& end) {
+    return line.size() >= end.size() && line.compare(line.size() - end.size(), end.size(), end) == 0;
+  };
+  EXPECT_TRUE(endsWith(lines[0], ", iter 0")) << lines[0];
+  EXPECT_TRUE(endsWith(lines[1], ", iter 5")) << lines[1];
+  EXPECT_TRUE(endsWith(lines[2], ", iter 10")) << lines[2];
   EXPECT_EQ(lines[3], "pass1 [####################] 100% 0:12 elapsed, ETA 0:00, iter 12");
   EXPECT_EQ(lines[4], "pass2 [....................] 0% 0:00 elapsed, ETA --:--");
   EXPECT_EQ(out.str().find('\r'), std::string::npos);
