@@ -105,6 +105,8 @@ TEST_P(SceneLibrary, LoadsWithExpectedLightsAndRendersFinitePixels) {
     size_t nonFinite = 0;
     const double sum = sumRgb(*beauty, nonFinite);
     EXPECT_EQ(nonFinite, 0u) << expected.file << " camera " << camera.name;
+    // The render loop drops a sample whose light is NaN or infinite: none may have been.
+    EXPECT_EQ(result.nonFiniteSamples, 0u) << expected.file << " camera " << camera.name;
     if (expected.camerasExpectedBlack.count(camera.name)) {
       EXPECT_EQ(sum, 0.0) << expected.file << " camera " << camera.name << " should see no light (a leak)";
     } else if (!expected.camerasLitOnlyViaSpecular.count(camera.name)) {
@@ -133,8 +135,12 @@ TEST_P(SceneLibrary, TwoPassMethodsRenderFiniteLitImages) {
     gatherSettings.samplesPerPixel = 4;
     gatherSettings.maxDepth = 8;
     const Pass2RenderResult final = renderFinalGather(scene, solution, camera, gatherSettings, CancelToken{}, nullptr);
+    gatherSettings.mode = GatherMode::Guided;
+    const Pass2RenderResult guided = renderFinalGather(scene, solution, camera, gatherSettings, CancelToken{}, nullptr);
+    EXPECT_EQ(final.nonFiniteSamples, 0u) << expected.file << " camera " << camera.name << " method final";
+    EXPECT_EQ(guided.nonFiniteSamples, 0u) << expected.file << " camera " << camera.name << " method guided";
     for (const auto& [method, image] : {std::pair<std::string, const RenderedImage*>{"firstpass", &firstPass},
-                                        {"final", &final.image}}) {
+                                        {"final", &final.image}, {"guided", &guided.image}}) {
       size_t nonFinite = 0;
       const double sum = sumRgb(*image->findLayer(""), nonFinite);
       const std::string where = expected.file + " camera " + camera.name + " method " + method;
