@@ -57,10 +57,11 @@ float MediumDirectLight::equiangularDensity(const MediumSegmentView& v, float t,
 }
 
 float MediumDirectLight::nextEventWeight(const MediumSegmentView& v, float t, const DirectLightSample& light,
-                                         float phasePdf, float density) const {
+                                         float phasePdf, bool forcedDistance) const {
   // Joint densities: a distance strategy times the light sample's pdf (choice and point), the
   // equiangular one with its own choice, and phase sampling after a free-flight collision.
   const float free = freeFlightDensity(v, t), forcedHere = forcedDensity(v, t);
+  const float density = forcedDistance ? forcedHere : free;
   const float all = (free + forcedHere) * light.pdf + equiangularDensity(v, t, light.light) +
                     (light.isDelta ? 0.0f : free * phasePdf);
   return all > 0.0f ? density * light.pdf / all : 0.0f;
@@ -94,9 +95,8 @@ Rgb MediumDirectLight::forced(const MediumSegmentView& v, Vec2 u, Vec2 uPoint, c
   float phase = 0;
   const Rgb found = inScattered(v, t, light, media, rays, &phase);
   if (isBlack(found)) return found;
-  const float density = forcedDensity(v, t);
-  const float weight = nextEventWeight(v, t, light, phaseHits ? phase : 0.0f, density);
-  return found * (weight * meanOf(v.prefixPdfs) / (density * light.pdf));
+  const float weight = nextEventWeight(v, t, light, phaseHits ? phase : 0.0f, true);
+  return found * (weight * meanOf(v.prefixPdfs) / (forcedDensity(v, t) * light.pdf));
 }
 
 Rgb MediumDirectLight::equiangular(const MediumSegmentView& v, Vec2 u, const MediumStack& media, uint32_t& rays) const {

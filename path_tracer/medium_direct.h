@@ -44,13 +44,12 @@ class MediumDirectLight {
   MediumSegmentView view(const Ray& ray, const MediumSegment& segment, MediumIndex medium, Rgb prefixPdfs,
                          bool seenFromCamera) const;
 
-  // The free-flight collision density at t.
-  float freeFlightDensity(const MediumSegmentView& v, float t) const;
-  // Next-event estimation at distance t towards `light`, found by a strategy of `density`:
-  // its MIS weight. `phasePdf` is the phase function's pdf of the light's direction (0 when
-  // light is not found by phase sampling at all).
+  // Next-event estimation at distance t towards `light`, the distance found by a free-flight
+  // collision or (`forcedDistance`) by the forced strategy: its MIS weight. `phasePdf` is the
+  // phase function's pdf of the light's direction (0 when light is not found by phase
+  // sampling at all).
   float nextEventWeight(const MediumSegmentView& v, float t, const DirectLightSample& light, float phasePdf,
-                        float density) const;
+                        bool forcedDistance) const;
   // The MIS weight of an emitter hit by phase sampling after a free-flight collision at t:
   // `lightPdf` the solid-angle pdf next-event estimation would have had for it.
   float phaseHitWeight(const MediumSegmentView& v, float t, float phasePdf, float lightPdf) const;
@@ -63,6 +62,7 @@ class MediumDirectLight {
   Rgb equiangular(const MediumSegmentView& v, Vec2 u, const MediumStack& media, uint32_t& rays) const;
 
  private:
+  float freeFlightDensity(const MediumSegmentView& v, float t) const;
   float forcedDensity(const MediumSegmentView& v, float t) const;
   float equiangularDensity(const MediumSegmentView& v, float t, uint32_t light) const;  // choice included
   Rgb inScattered(const MediumSegmentView& v, float t, const DirectLightSample& light, const MediumStack& media,

@@ -126,8 +126,9 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
           }
         }
         if (!hit || crossing == SceneMedia::kMaxCrossings) break;
+        // A visible surface ends the walk (its point is made once, below).
+        if (!scene_.material(hit->triangle).isIndexMatchedBoundary()) break;
         const SurfacePoint boundary = scene_.surfacePoint(ray, *hit);
-        if (!scene_.description().materials[boundary.material].isIndexMatchedBoundary()) break;
         addEmission(boundary, -ray.direction);
         throughput *= scene_.baseColor(boundary);
         media_.cross(media, boundary, ray.direction);
@@ -160,9 +161,8 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
             const Rgb visible =
                 media_.transmittance(shadowRayTowards(scene_, lights_, collision.point, light), media, out.rays);
             if (!isBlack(visible)) {
-              const float weight = mediumDirect_.nextEventWeight(
-                  collision.view, collision.t, light, useScatteringHits ? phase : 0.0f,
-                  mediumDirect_.freeFlightDensity(collision.view, collision.t));
+              const float weight = mediumDirect_.nextEventWeight(collision.view, collision.t, light,
+                                                                 useScatteringHits ? phase : 0.0f, false);
               addLight(throughput * visible * light.radiance * (phase * weight / light.pdf));
             }
           }

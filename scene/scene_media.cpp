@@ -91,9 +91,8 @@ Rgb SceneMedia::transmittance(Ray ray, MediumStack stack, uint32_t& rays) const 
       if (!inside.empty()) result *= models_[medium].transmittance((inside.end - inside.begin) * length(ray.direction));
     }
     if (!hit) return result;
+    if (!scene_.material(hit->triangle).isIndexMatchedBoundary()) return Rgb(0.0f);
     const SurfacePoint surface = scene_.surfacePoint(ray, *hit);
-    const Material& material = scene_.description().materials[surface.material];
-    if (!material.isIndexMatchedBoundary()) return Rgb(0.0f);
     result *= scene_.baseColor(surface);
     if (isBlack(result)) return result;
     cross(stack, surface, ray.direction);
