@@ -3,6 +3,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -90,15 +91,18 @@ fs::path temporarySibling(const fs::path& path) {
   return path.parent_path() / name;
 }
 
-// Writes `bytes` to a new file `target` and forces them to disk, checking every call: OIIO's
-// PNG writer does not notice a failed write (a full disk would leave a truncated PNG), so
-// images are encoded in memory and the file I/O happens here. Messages name `output`, the
-// file the user asked for, of which `target` is the temporary.
-void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& bytes, const fs::path& output) {
+// Writes `bytes` to a new file `target`, forces them to disk and renames it over `output`,
+// checking every call: OIIO's PNG writer does not notice a failed write (a full disk would
+// leave a truncated PNG), so images are encoded in memory and the file I/O happens here.
+// The temporary is flock-ed from its creation to its rename, so that removeTemporarySiblings
+// in another process (a rerun, a farm's overlapping task) leaves it alone; the kernel drops
+// the lock however this process ends. Messages name `output`, the file the user asked for.
+void writeDurablyAndRename(const fs::path& target, const std::vector<unsigned char>& bytes, const fs::path& output) {
   const int descriptor = ::open(target.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (descriptor < 0)
     throw SystemError("cannot write '" + output.string() + "' (creating '" + target.string() +
                       "'): " + std::system_category().message(errno));
+  ::flock(descriptor, LOCK_EX | LOCK_NB);  // a filesystem without locks: the age rule alone protects it
   int error = 0;
   for (std::size_t written = 0; written < bytes.size() && !error;) {
     const ssize_t count = ::write(descriptor, bytes.data() + written, bytes.size() - written);
@@ -110,11 +114,32 @@ void writeFileDurably(const fs::path& target, const std::vector<unsigned char>& 
       error = EIO;
   }
   if (!error && ::fsync(descriptor) != 0) error = errno;
-  if (::close(descriptor) != 0 && !error) error = errno;
-  if (error) {
-    ::unlink(target.c_str());  // ours: created above with O_EXCL
-    throw SystemError("cannot write '" + output.string() + "': " + std::system_category().message(error));
+  std::string failure = error ? "cannot write '" + output.string() + "': " + std::system_category().message(error) : "";
+  // Atomic on POSIX: readers see the old or the new file.
+  if (!error && ::rename(target.c_str(), output.c_str()) != 0) {
+    error = errno;
+    failure = "cannot move '" + target.string() + "' to '" + output.string() + "': " +
+              std::system_category().message(error);
   }
+  if (error) ::unlink(target.c_str());  // ours: created above with O_EXCL
+  ::close(descriptor);  // after the rename: the data is on disk already, and the lock held to the end
+  if (error) throw SystemError(failure);
+}
+
+// True when no process holds `file`'s lock (its writer is gone) and it has not been written
+// for a few seconds (a writer locks its file right after creating it: this covers the moment
+// between). Removes it then, holding the lock while it does.
+bool removeIfAbandoned(const fs::path& file) {
+  int descriptor = ::open(file.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (descriptor < 0) descriptor = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (descriptor < 0) return false;
+  const bool held = ::flock(descriptor, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  std::error_code error;
+  const auto written = fs::last_write_time(file, error);
+  const bool recent = error || fs::file_time_type::clock::now() - written < std::chrono::seconds(5);
+  const bool removed = !held && !recent && ::unlink(file.c_str()) == 0;
+  ::close(descriptor);
+  return removed;
 }
 
 // The writer OIIO picks for `path`'s extension, able to encode into memory.
@@ -286,7 +311,7 @@ size_t removeTemporarySiblings(const fs::path& path) {
     if (middle.find_first_not_of("0123456789-") == std::string::npos) stale.push_back(entry.path());
   }
   size_t removed = 0;
-  for (const fs::path& file : stale) removed += fs::remove(file, error) ? 1 : 0;
+  for (const fs::path& file : stale) removed += removeIfAbandoned(file) ? 1 : 0;
   return removed;
 }
 
@@ -298,15 +323,7 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
   const std::vector<unsigned char> bytes =
       png ? encodePng(encodeForDisplay(image, display), image, path) : encodeExr(image, path);
 
-  const fs::path temporary = temporarySibling(path);
-  writeFileDurably(temporary, bytes, path);  // removes its file when it fails
-  std::error_code error;
-  fs::rename(temporary, path, error);  // atomic on POSIX: readers see the old or the new file
-  if (error) {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw SystemError("cannot move '" + temporary.string() + "' to '" + path.string() + "': " + error.message());
-  }
+  writeDurablyAndRename(temporarySibling(path), bytes, path);  // removes its temporary when it fails
 }
 
 RenderedImage readImage(const fs::path& path) {

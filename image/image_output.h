@@ -26,8 +26,9 @@ void validateOutputPath(const std::filesystem::path& path);
 void writeImage(const RenderedImage& image, const std::filesystem::path& path, const DisplaySettings& display);
 
 // Removes the temporary files that writes of `path` killed before their rename (SIGKILL,
-// power loss) left in its folder; returns how many. Call only where no other process is
-// writing `path` at the same time.
+// power loss) left in its folder; returns how many. A temporary that a live writer holds
+// (writeImage locks it until its rename), or that was written in the last few seconds, is
+// left alone, so this is safe while other processes write `path` (overlapping farm tasks).
 size_t removeTemporarySiblings(const std::filesystem::path& path);
 
 // EXR: every channel as float, grouped back into layers (bare R, G, B, A -> layer ""; another

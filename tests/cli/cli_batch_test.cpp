@@ -269,7 +269,10 @@ TEST(CliBatch, AKilledBatchResumesToTheUninterruptedFrames) {
   // What a SIGKILL during a write leaves: a temporary sibling of a frame still missing.
   for (const std::string& name : frameFiles())
     if (!fs::exists(dir / "out" / name)) {
-      std::ofstream(dir / "out" / ("." + name.substr(0, 6) + ".tmp-99999-1-2.exr")) << "cut short";
+      const fs::path temporary = dir / "out" / ("." + name.substr(0, 6) + ".tmp-99999-1-2.exr");
+      std::ofstream(temporary) << "cut short";
+      // As old as a kill before the rerun makes it: a file written in the last seconds is left alone.
+      fs::last_write_time(temporary, fs::file_time_type::clock::now() - std::chrono::minutes(1));
       break;
     }
   const Running last = spawnTwopass(dir, kBatch, "err.txt");

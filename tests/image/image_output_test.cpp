@@ -3,9 +3,12 @@
 #include "image/image_output.h"
 
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <fstream>
 #include <gtest/gtest.h>
@@ -103,6 +106,12 @@ TEST(ExrOutput, WritingOverAnExistingFileReplacesItAndLeavesNoTemporary) {
   EXPECT_EQ(folder.entries(), std::vector<std::string>{"frame.exr"});
 }
 
+// A file as a write killed a minute ago left it: no process holds it.
+void writeAbandoned(const std::filesystem::path& file) {
+  std::ofstream(file) << "cut short";
+  std::filesystem::last_write_time(file, std::filesystem::file_time_type::clock::now() - std::chrono::minutes(1));
+}
+
 // What a write killed before its rename leaves is removed; other hidden files, and the
 // temporaries of other outputs, are not.
 TEST(ExrOutput, TemporariesOfAKilledWriteAreRemovedAndNothingElse) {
@@ -113,13 +122,33 @@ TEST(ExrOutput, TemporariesOfAKilledWriteAreRemovedAndNothingElse) {
   writeImage(image, path, {});
   for (const char* name : {".f.0003.tmp-123-45-678.exr", ".f.0003.tmp-9-9-9.exr", ".f.0003.tmp-x.exr",
                            ".f.0004.tmp-123-45-678.exr", ".f.0003.tmp-123-45-678.png"})
-    std::ofstream(folder / name) << "cut short";
+    writeAbandoned(folder / name);
   EXPECT_EQ(removeTemporarySiblings(path), 2u);
   std::vector<std::string> left = folder.entries();
   std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{".f.0003.tmp-123-45-678.png", ".f.0003.tmp-x.exr",
                                             ".f.0004.tmp-123-45-678.exr", "f.0003.exr"}));
   EXPECT_EQ(sorted(readImageMetadata(path)), sorted(image.metadata));
+}
+
+// A temporary that a live writer holds (another task of a farm writing the same frame) is
+// left alone however old it looks, and so is one written a moment ago: a writer locks its
+// file right after creating it. Once the lock is gone the file is removed.
+TEST(ExrOutput, TemporariesAWriterStillHoldsOrJustMadeAreLeftAlone) {
+  ScratchFolder folder;
+  const std::filesystem::path path = folder / "f.0003.exr";
+  const std::filesystem::path held = folder / ".f.0003.tmp-123-45-678.exr", fresh = folder / ".f.0003.tmp-9-9-9.exr";
+  writeAbandoned(held);
+  std::ofstream(fresh) << "being written";
+  const int writer = ::open(held.c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(writer, 0);
+  ASSERT_EQ(::flock(writer, LOCK_EX | LOCK_NB), 0);
+  EXPECT_EQ(removeTemporarySiblings(path), 0u);
+  EXPECT_TRUE(std::filesystem::exists(held));
+  EXPECT_TRUE(std::filesystem::exists(fresh));
+  ::close(writer);  // the writer dies: the kernel drops its lock
+  EXPECT_EQ(removeTemporarySiblings(path), 1u);
+  EXPECT_EQ(folder.entries(), std::vector<std::string>{".f.0003.tmp-9-9-9.exr"});
 }
 
 // A write that fails half-way (the file-size limit stops it: unlike permissions, this holds
