@@ -10,6 +10,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "cli/farm_options.h"
 #include "cli/render_frames.h"
 #include "core/error.h"
 #include "firstpass_image/firstpass_image.h"
@@ -517,12 +518,16 @@ std::string usage() {
               withFlagList("triangles, materials, lights, cameras, bounds and warnings", infoOptionTable()));
   appendEntry(out, "compare IMAGE REFERENCE",
               withFlagList("RMSE, relative MSE, mean relative bias, worst pixel", compareOptionTable()));
+  appendEntry(out, "farm slurm SCENE --frames LIST",
+              "submit a batch of frames to Slurm: pass 1 as one job, the frames as an array job after it");
   out += "\nrender options:\n";
   const auto& table = renderOptionTable();
   size_t k = 0;
   for (; k < table.size() && table[k].methods == kAllMethods; ++k) appendRenderEntry(out, table[k]);
   out += "\ntwo-pass options (render --method final|guided|firstpass, and pass1):\n";
   for (; k < table.size(); ++k) appendRenderEntry(out, table[k]);
+  out += "\nfarm options (every render option passes through to the frames; see cli/README.md):\n";
+  for (const auto& [head, help] : farmOptionHelp()) appendEntry(out, head, help);
   out += "\nexit codes: 0 success, 1 bad input, 2 system error, 3 interrupted\n";
   return out;
 }

@@ -81,6 +81,27 @@ std::vector<int64_t> parseFrameList(const std::string& text) {
   return frames;
 }
 
+std::string frameListText(const std::vector<int64_t>& frames) {
+  std::string text;
+  for (size_t k = 0; k < frames.size();) {
+    // The longest run from k that climbs by one step; two frames a step apart stay two items.
+    size_t end = k + 1;
+    const int64_t step = end < frames.size() ? frames[end] - frames[k] : 0;
+    while (step > 0 && end < frames.size() && frames[end] - frames[end - 1] == step) ++end;
+    const size_t run = end - k;
+    if (!text.empty()) text += ',';
+    text += std::to_string(frames[k]);
+    if (run >= 3 || (run == 2 && step == 1)) {
+      text += '-' + std::to_string(frames[end - 1]);
+      if (step > 1) text += 'x' + std::to_string(step);
+      k = end;
+    } else {
+      ++k;
+    }
+  }
+  return text;
+}
+
 bool hasFramePlaceholder(const std::string& pattern) {
   return pattern.find('#') != std::string::npos || pattern.find(kFramePlaceholder) != std::string::npos;
 }

@@ -33,6 +33,10 @@ inline constexpr size_t kMaxFrames = 1'000'000;
 // given, each frame once. Throws InputError naming --frames and the item at fault.
 std::vector<int64_t> parseFrameList(const std::string& text);
 
+// The shortest --frames text (runs as A-B or A-BxS) that parseFrameList reads back as
+// `frames` (distinct numbers, in their order): how a farm hands each task its chunk.
+std::string frameListText(const std::vector<int64_t>& frames);
+
 // Whether an output pattern holds a frame placeholder (# or {frame}).
 bool hasFramePlaceholder(const std::string& pattern);
 // Every run of # becomes `frame` zero-padded to the run's length (more digits when it needs

@@ -45,11 +45,14 @@ inline std::filesystem::path freshTestDir(const std::string& name) {
   return dir;
 }
 
-// `arguments` is appended to the executable verbatim (quote paths with spaces yourself).
-inline CommandResult runTwopass(const std::string& arguments, const std::filesystem::path& workDir) {
+// `arguments` is appended to the executable verbatim (quote paths with spaces yourself);
+// `environment` (e.g. "PATH='/x'") is set for it alone.
+inline CommandResult runTwopass(const std::string& arguments, const std::filesystem::path& workDir,
+                                const std::string& environment = "") {
   const auto outFile = workDir / "stdout.txt";
   const auto errFile = workDir / "stderr.txt";
-  const std::string command = "cd '" + workDir.string() + "' && '" + twopassExecutable().string() + "' " + arguments +
+  const std::string command = "cd '" + workDir.string() + "' && " + environment + " '" + twopassExecutable().string() +
+                              "' " + arguments +
                               " > '" + outFile.string() + "' 2> '" + errFile.string() + "' < /dev/null";
   const int status = std::system(command.c_str());
   CommandResult result;
