@@ -16,8 +16,10 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
+  slurm-wlm munge
 )
 # fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
+# slurm-wlm, munge: the farm test starts a one-node Slurm cluster of its own (tests/farm/).
 # clang, libclang-rt-14-dev: libFuzzer and clang's ASan/UBSan runtimes, for tests/fuzz/ only
 # (GCC has no libFuzzer).
 if ((fuzz)); then packages+=(clang libclang-rt-14-dev); fi

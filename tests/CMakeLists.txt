@@ -40,3 +40,10 @@ set_tests_properties(scenes.khronos_validator PROPERTIES LABELS scenes)
 # The one-way flow of the architecture: each folder includes only the folders below it.
 add_test(NAME architecture.include_direction COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture.include_direction PROPERTIES LABELS architecture)
+
+# `twopass farm slurm` against a real one-node Slurm cluster the test starts and stops itself
+# (tests/farm/); exit 77 = skipped, with the reason printed, where its daemons cannot start.
+add_test(NAME farm.slurm_cluster
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/farm/slurm_farm_test.py $<TARGET_FILE:twopass>
+                 ${PROJECT_SOURCE_DIR}/scenes/cornell-box/cornell-box.gltf)
+set_tests_properties(farm.slurm_cluster PROPERTIES LABELS farm SKIP_RETURN_CODE 77 TIMEOUT 300)
