@@ -150,6 +150,47 @@ TEST(CliFarm, SubmitsPassOneThenTheFramesAfterItAndPrintsTheJobIds) {
   EXPECT_EQ(lines(readText(dir / "calls.txt")).back(), "sbatch --parsable --mem=1G " + shared + "/tiny.frames.sbatch");
 }
 
+// The scripts run as Slurm would run them (bash, with the variables sbatch sets), without a
+// cluster: pass 1 moves its solution into place only when it succeeds, and skips one that
+// exists; a task renders its chunk from it.
+TEST(CliFarm, TheScriptsWriteTheSolutionOnlyOnSuccessAndRenderEachTasksChunk) {
+  const fs::path dir = farmFolder("farm-scripts");
+  const CommandResult dry = farmWithFakeSlurm(dir, kFarm + " --dry-run");
+  ASSERT_EQ(dry.exitCode, 0) << dry.err;
+  const fs::path shared = dir / "shared";
+  auto runScript = [&](const std::string& script, const std::string& variables) {
+    return std::system(("cd '" + dir.string() + "' && env " + variables + " bash '" + (shared / script).string() +
+                        "' > script.out 2>&1 < /dev/null").c_str());
+  };
+  auto hidden = [&] {
+    std::set<std::string> names;
+    for (const std::string& name : filesIn(shared))
+      if (name[0] == '.') names.insert(name);
+    return names;
+  };
+  auto solutions = [&] {
+    std::set<std::string> names;
+    for (const std::string& name : filesIn(shared))
+      if (name.size() > 4 && name.substr(name.size() - 4) == ".tp1") names.insert(name);
+    return names;
+  };
+  // A pass 1 that fails (the scene gone) leaves no solution and no partial file.
+  fs::rename(dir / "tiny.gltf", dir / "away.gltf");
+  EXPECT_NE(runScript("tiny.pass1.sbatch", "SLURM_JOB_ID=7 SLURM_CPUS_ON_NODE=1"), 0);
+  EXPECT_TRUE(solutions().empty()) << readText(dir / "script.out");
+  EXPECT_TRUE(hidden().empty());
+  fs::rename(dir / "away.gltf", dir / "tiny.gltf");
+  ASSERT_EQ(runScript("tiny.pass1.sbatch", "SLURM_JOB_ID=8 SLURM_CPUS_ON_NODE=1"), 0) << readText(dir / "script.out");
+  ASSERT_EQ(solutions().size(), 1u);
+  EXPECT_TRUE(hidden().empty());
+  ASSERT_EQ(runScript("tiny.pass1.sbatch", "SLURM_JOB_ID=9"), 0);
+  EXPECT_NE(readText(dir / "script.out").find("exists (an earlier submission made it): pass 1 skipped"),
+            std::string::npos);
+  ASSERT_EQ(runScript("tiny.frames.sbatch", "SLURM_ARRAY_TASK_ID=1 SLURM_CPUS_ON_NODE=2"), 0)
+      << readText(dir / "script.out");
+  EXPECT_EQ(filesIn(dir / "out"), (std::set<std::string>{"t.0003.exr", "t.0004.exr"}));
+}
+
 TEST(CliFarm, PathTracedFramesNeedNoPassOneJob) {
   const fs::path dir = farmFolder("farm-path");
   const CommandResult r = farmWithFakeSlurm(
