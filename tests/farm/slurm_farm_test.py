@@ -31,8 +31,9 @@ SKIP = 77
 FRAMES = [1, 2, 3, 4, 5, 6]
 CHUNK = 2
 CANCELLED_TASK = 1  # renders frames 3 and 4; cancelled once frame 4 has started
-# Small, but a frame lasts long enough (a second or more) for scancel to land inside it.
-RENDER = ["--method", "final", "--spp", "128", "--resolution", "128x96"]
+# Small, but a frame lasts long enough (0.3 s on one idle core, longer under load) for scancel
+# to land inside it: it lands within a few hundredths of a second of frame 4's first line.
+RENDER = ["--method", "final", "--spp", "64", "--resolution", "128x96"]
 PASS1 = ["--particles", "20000"]
 
 
@@ -52,13 +53,13 @@ def free_port():
         return s.getsockname()[1]
 
 
-def wait_for(what, condition, seconds):
+def wait_for(what, condition, seconds, every=0.1):
     """Polls `condition` until it holds; False after `seconds` (a bound against hangs, not a measure)."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         if condition():
             return True
-        time.sleep(0.1)
+        time.sleep(every)
     print(f"timed out waiting for {what}")
     return False
 
@@ -214,6 +215,17 @@ def job_id(pattern, text):
     return found.group(1)
 
 
+def job_states(cluster, job):
+    """{array task id (None for a plain job): (JobState, ExitCode)} of `job`, while slurmctld remembers it."""
+    shown = cluster.run(["scontrol", "-o", "show", "job", job]).stdout
+    states = {}
+    for record in shown.splitlines():
+        fields = dict(item.split("=", 1) for item in record.split() if "=" in item)
+        task = fields.get("ArrayTaskId")
+        states[int(task) if task and task.isdigit() else None] = (fields.get("JobState"), fields.get("ExitCode"))
+    return states
+
+
 def check(condition, message):
     if not condition:
         raise AssertionError(message)
@@ -230,20 +242,26 @@ def run_test(cluster, twopass, scene):
     first = cluster.run(command, cwd=root)
     check(first.returncode == 0, f"farm failed ({first.returncode}):\n{first.stdout}{first.stderr}")
     print("first submission:\n" + first.stdout, end="")
-    job_id(r"^pass1 job (\d+)", first.stdout)
+    pass1_job = job_id(r"^pass1 job (\d+)", first.stdout)
     frames_job = job_id(r"^frames job (\d+)", first.stdout)
 
     # Cancelled once the task's second frame (4) has started: frame 3 done, frame 4 under way.
     log = os.path.join(shared, "logs", f"cornell-box.frames-{frames_job}_{CANCELLED_TASK}.log")
-    check(wait_for("frame 4 to start", lambda: 'frame 4, camera' in tail(log, 50), 60), "frame 4 never started:\n" +
+    check(wait_for("frame 4 to start", lambda: 'frame 4, camera' in tail(log, 50), 60, 0.02), "frame 4 never started:\n" +
           tail(log))
     cancelled = cluster.run(["scancel", f"{frames_job}_{CANCELLED_TASK}"])
     check(cancelled.returncode == 0, f"scancel failed: {cancelled.stderr}")
     check(wait_for("the batch to end", cluster.queue_empty, 90), "the first batch did not end")
-    state = cluster.run(["scontrol", "show", "job", f"{frames_job}_{CANCELLED_TASK}"]).stdout
-    job_state = re.search(r"JobState=\S+", state)
-    print(f"cancelled task: {job_state.group(0) if job_state else state.strip()}; its log ends:")
+    # Every twopass run under Slurm ended well (a sanitizer finding would end one with another code),
+    # and the cancelled one as twopass ends on SIGTERM: exit code 3, interrupted (not killed by a signal).
+    states = {**{("pass1", t): v for t, v in job_states(cluster, pass1_job).items()},
+              **{("frames", t): v for t, v in job_states(cluster, frames_job).items()}}
+    print(f"first batch: {states}; the cancelled task's log ends:")
     print(tail(log, 4), end="")
+    expected = {("pass1", None): ("COMPLETED", "0:0"), ("frames", CANCELLED_TASK): ("CANCELLED", "3:0")}
+    for task in range(len(FRAMES) // CHUNK):
+        expected.setdefault(("frames", task), ("COMPLETED", "0:0"))
+    check(states == expected, f"job states {states}, expected {expected}")
     check("frame 4 interrupted: not written" in tail(log, 50), "the cancelled task did not stop frame 4:\n" + tail(log))
     left = sorted(os.listdir(out))
     print(f"after the cancel: {left}")
@@ -256,6 +274,8 @@ def run_test(cluster, twopass, scene):
     check(re.search(r"^pass1: .* exists", second.stdout, re.M), "the second submission computed pass 1 again")
     again = job_id(r"^frames job (\d+)", second.stdout)
     check(wait_for("the second batch to end", cluster.queue_empty, 90), "the second batch did not end")
+    states = job_states(cluster, again)
+    check(states == {t: ("COMPLETED", "0:0") for t in range(len(FRAMES) // CHUNK)}, f"second batch: {states}")
     resumed = tail(os.path.join(shared, "logs", f"cornell-box.frames-{again}_{CANCELLED_TASK}.log"), 50)
     check("1 of 2 frames are already rendered: skipped" in resumed, "the resumed task did not skip frame 3:\n" + resumed)
     farm_seconds = time.monotonic() - started
