@@ -43,6 +43,8 @@ set_tests_properties(architecture.include_direction PROPERTIES LABELS architectu
 
 # `twopass farm slurm` against a real one-node Slurm cluster the test starts and stops itself
 # (tests/farm/); exit 77 = skipped, with the reason printed, where its daemons cannot start.
+# It runs in the sanitizer suite too: there it checks the instrumented twopass under Slurm (a
+# finding fails a job, which the test sees in scontrol's exit codes).
 add_test(NAME farm.slurm_cluster
          COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/farm/slurm_farm_test.py $<TARGET_FILE:twopass>
                  ${PROJECT_SOURCE_DIR}/scenes/cornell-box/cornell-box.gltf)
