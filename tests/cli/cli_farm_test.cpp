@@ -5,6 +5,7 @@
 
 #include <set>
 #include <string>
+#include <thread>
 
 #include "cli/farm_slurm.h"
 #include "cli/render_frames.h"
@@ -189,6 +190,44 @@ TEST(CliFarm, TheScriptsWriteTheSolutionOnlyOnSuccessAndRenderEachTasksChunk) {
   ASSERT_EQ(runScript("tiny.frames.sbatch", "SLURM_ARRAY_TASK_ID=1 SLURM_CPUS_ON_NODE=2"), 0)
       << readText(dir / "script.out");
   EXPECT_EQ(filesIn(dir / "out"), (std::set<std::string>{"t.0003.exr", "t.0004.exr"}));
+}
+
+// scancel sends SIGTERM to every process of the job, the shell and twopass alike: twopass
+// pass 1 stops and writes what it has (exit 3), and the script removes that instead of
+// moving it into place, so a resubmission computes pass 1 again rather than reading a cut one.
+TEST(CliFarm, ACancelledPassOneLeavesNoSolution) {
+  const fs::path dir = farmFolder("farm-pass1-cancel");
+  const CommandResult dry = farmWithFakeSlurm(
+      dir, "farm slurm tiny.gltf --frames 1-2 -o 'out/t.####.exr' --shared shared --particles 8000000 --dry-run");
+  ASSERT_EQ(dry.exitCode, 0) << dry.err;
+  const fs::path log = dir / "script.out";
+  std::vector<std::string> words = {"/usr/bin/env", "SLURM_JOB_ID=11", "SLURM_CPUS_ON_NODE=1", "bash",
+                                    (dir / "shared" / "tiny.pass1.sbatch").string()};
+  std::vector<char*> argv;
+  for (std::string& word : words) argv.push_back(word.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);  // a group of its own, as slurmstepd's job
+  posix_spawnattr_setpgroup(&attributes, 0);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, &attributes, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  // Bounded only against a broken build; the pass 1 asked for would run for seconds more.
+  for (int polls = 0; polls < 6000 && readText(log).find("pass1 [") == std::string::npos; ++polls)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(-pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << status << "\n" << readText(log);
+  EXPECT_NE(readText(log).find("twopass farm: pass 1 cancelled"), std::string::npos) << readText(log);
+  EXPECT_EQ(filesIn(dir / "shared"), (std::set<std::string>{"logs", "tiny.frames.sbatch", "tiny.pass1.sbatch"}));
 }
 
 TEST(CliFarm, PathTracedFramesNeedNoPassOneJob) {
