@@ -298,6 +298,10 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
   const std::vector<unsigned char> bytes =
       png ? encodePng(encodeForDisplay(image, display), image, path) : encodeExr(image, path);
 
+  writeFileAtomically(path, bytes);
+}
+
+void writeFileAtomically(const fs::path& path, const std::vector<unsigned char>& bytes) {
   const fs::path temporary = temporarySibling(path);
   writeFileDurably(temporary, bytes, path);  // removes its file when it fails
   std::error_code error;

@@ -25,6 +25,11 @@ void validateOutputPath(const std::filesystem::path& path);
 // std::invalid_argument when the image itself is malformed (a bug in the caller).
 void writeImage(const RenderedImage& image, const std::filesystem::path& path, const DisplaySettings& display);
 
+// The file writing of writeImage for any bytes (e.g. a report page): a hidden temporary sibling
+// of the same extension, flushed to disk, renamed over `path`. SystemError when writing fails,
+// after removing the temporary file; the folder must exist.
+void writeFileAtomically(const std::filesystem::path& path, const std::vector<unsigned char>& bytes);
+
 // Removes the temporary files that writes of `path` killed before their rename (SIGKILL,
 // power loss) left in its folder; returns how many. Call only where no other process is
 // writing `path` at the same time.
