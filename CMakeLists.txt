@@ -95,6 +95,7 @@ add_subdirectory(pass1_hmcr)
 add_subdirectory(firstpass_image)
 add_subdirectory(pass2_gather)
 add_subdirectory(render)
+add_subdirectory(report)
 add_subdirectory(cli)
 
 if(TWOPASS_BUILD_TESTS)

@@ -10,5 +10,6 @@ int runRender(const RenderOptions& options, CancelToken& cancel);
 int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
+int runReport(const ReportOptions& options);
 
 }  // namespace twopass::cli

@@ -33,6 +33,7 @@ int dispatch(const std::string& command, const std::vector<std::string>& args, t
   if (command == "pass1") return runPassOne(parsePassOneOptions(args), cancel);
   if (command == "info") return runInfo(parseInfoOptions(args));
   if (command == "compare") return runCompare(parseCompareOptions(args));
+  if (command == "report") return runReport(parseReportOptions(args));
   if (command == "help" || command == "--help" || command == "-h") {
     std::cout << usage();
     return twopass::kExitOk;

@@ -449,6 +449,26 @@ const OptionTable<CompareOptions>& compareOptionTable() {
   return table;
 }
 
+const OptionTable<ReportOptions>& reportOptionTable() {
+  using P = ReportOptions;
+  static const OptionTable<ReportOptions> table = {
+      {.names = {"-o", "--output"}, .kind = ValueKind::Path, .valueName = "PAGE", .help = "the page, .html",
+       .set = assign(&P::output)},
+      {.names = {"--reference"}, .kind = ValueKind::Path, .valueName = "FILE",
+       .help = "the image the others are measured against (relative MSE, bias, error panel)",
+       .set = assign(&P::reference)},
+      {.names = {"--frames"}, .kind = ValueKind::Text, .valueName = "LIST", .example = "1-3",
+       .help = "the images are frame patterns (# or {frame}): a page for these frames, with a strip to pick one",
+       .set = [](P& o, const OptionValue& v) { o.frames = parseFrameList(v.text); }},
+      {.names = {"--title"}, .kind = ValueKind::Text, .valueName = "TEXT", .example = "kitchen",
+       .help = "the page's title (default: the first image's scene and camera)", .set = assign(&P::title)},
+      {.names = {"--view"}, .kind = ValueKind::Text, .valueName = "NAME",
+       .help = "OCIO view the page shows (default: the config's default view)", .set = assign(&P::view)},
+      {.names = {"--ocio-config"}, .kind = ValueKind::Path, .valueName = "PATH",
+       .help = "OCIO config (default: $OCIO, else the shipped config)", .set = assign(&P::ocioConfig)}};
+  return table;
+}
+
 void checkResolution(int width, int height) {
   if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
     throw InputError("resolution " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (1 to " +
@@ -507,6 +527,16 @@ CompareOptions parseCompareOptions(const std::vector<std::string>& args) {
   return options;
 }
 
+ReportOptions parseReportOptions(const std::vector<std::string>& args) {
+  ReportOptions options;
+  const auto parsed = parseArguments("report", reportOptionTable(), args, options);
+  const std::string shape = withFlagList("twopass report IMAGE... -o PAGE.html", reportOptionTable(), "-o");
+  if (parsed.positional.empty()) throw InputError("twopass report: no image given (usage: " + shape + ")");
+  if (options.output.empty()) throw InputError("twopass report: no output page given (-o PAGE.html)");
+  for (const std::string& image : parsed.positional) options.images.emplace_back(image);
+  return options;
+}
+
 std::string usage() {
   std::string out = "usage: twopass COMMAND [options]\n\ncommands:\n";
   appendEntry(out, "render [SCENE]", "render a glTF scene (default: scenes/kitchen/kitchen.gltf)");
@@ -517,6 +547,10 @@ std::string usage() {
               withFlagList("triangles, materials, lights, cameras, bounds and warnings", infoOptionTable()));
   appendEntry(out, "compare IMAGE REFERENCE",
               withFlagList("RMSE, relative MSE, mean relative bias, worst pixel", compareOptionTable()));
+  appendEntry(out, "report IMAGE... -o PAGE.html",
+              withFlagList("one HTML page comparing EXR renders (first pass, final, ...): slider, exposure, error "
+                           "against a reference, frames of a batch",
+                           reportOptionTable(), "-o"));
   out += "\nrender options:\n";
   const auto& table = renderOptionTable();
   size_t k = 0;

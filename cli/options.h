@@ -79,11 +79,23 @@ struct CompareOptions {
   bool json = false;
 };
 
+// `twopass report IMAGE... [--reference FILE] [--frames LIST] -o PAGE.html`.
+struct ReportOptions {
+  std::vector<std::filesystem::path> images;  // with --frames: patterns (cli/render_frames.h)
+  std::filesystem::path reference;            // empty: none; with --frames a pattern or one still
+  std::optional<std::vector<int64_t>> frames;
+  std::filesystem::path output;
+  std::string title;  // empty: the scene and camera of the first image
+  std::string view;
+  std::filesystem::path ocioConfig;
+};
+
 // Parsers throw InputError with a message naming the offending option.
 RenderOptions parseRenderOptions(const std::vector<std::string>& args);
 PassOneCommandOptions parsePassOneOptions(const std::vector<std::string>& args);
 InfoOptions parseInfoOptions(const std::vector<std::string>& args);
 CompareOptions parseCompareOptions(const std::vector<std::string>& args);
+ReportOptions parseReportOptions(const std::vector<std::string>& args);
 
 // Checks that a W x H image fits: at most 65536 a side, and its buffers within the
 // machine's physical memory.
@@ -161,5 +173,6 @@ const OptionTable<RenderOptions>& renderOptionTable();
 const OptionTable<PassOneCommandOptions>& passOneOptionTable();
 const OptionTable<InfoOptions>& infoOptionTable();
 const OptionTable<CompareOptions>& compareOptionTable();
+const OptionTable<ReportOptions>& reportOptionTable();
 
 }  // namespace twopass::cli

@@ -9,11 +9,11 @@ cd "${1:-$(dirname "$0")/..}"
 base="core materials media scene"
 passes="$base image pass1_solution pass1_hmcr firstpass_image pass2_gather path_tracer"
 declare -A allowed=(
-  [core]="core" [materials]="core materials" [media]="core materials media" [image]="core image"
+  [core]="core" [materials]="core materials" [media]="core materials media" [image]="core image" [report]="core image report"
   [scene]="$base" [pass1_solution]="$base pass1_solution" [pass1_hmcr]="$base pass1_solution pass1_hmcr"
   [firstpass_image]="$base image pass1_solution firstpass_image"
   [pass2_gather]="$base image pass1_solution pass2_gather" [path_tracer]="$base image path_tracer"
-  [render]="$passes render" [cli]="$passes render cli" [bench]="$passes render bench"
+  [render]="$passes render" [cli]="$passes render report cli" [bench]="$passes render bench"
 )
 
 violations=0

@@ -13,11 +13,13 @@ packages=(
   build-essential cmake ninja-build pkg-config git python3
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
-  libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
 )
 # fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
+# zlib1g-dev: gzip for the images inside the page of `twopass report` (already there under
+# OpenImageIO and OpenEXR; named because report/ links it directly).
 # clang, libclang-rt-14-dev: libFuzzer and clang's ASan/UBSan runtimes, for tests/fuzz/ only
 # (GCC has no libFuzzer).
 if ((fuzz)); then packages+=(clang libclang-rt-14-dev); fi

@@ -132,6 +132,7 @@ TEST(OptionsTable, HelpListsEveryOptionWithItsDefault) {
   for (const auto& spec : passOneOptionTable()) EXPECT_NE(text.find(spec.names[0]), std::string::npos);
   for (const auto& spec : infoOptionTable()) EXPECT_NE(text.find(spec.names[0]), std::string::npos);
   for (const auto& spec : compareOptionTable()) EXPECT_NE(text.find(spec.names[0]), std::string::npos);
+  for (const auto& spec : reportOptionTable()) EXPECT_NE(text.find(spec.names[0]), std::string::npos);
   // What --help listed before the tables.
   for (const char* flag :
        {"--method", "--camera", "--spp", "--time", "--threads", "--resolution", "--seed", "--max-depth", "-o",
