@@ -16,10 +16,13 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
+  chromium chromium-driver
 )
 # fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
 # zlib1g-dev: gzip for the images inside the page of `twopass report` (already there under
 # OpenImageIO and OpenEXR; named because report/ links it directly).
+# chromium, chromium-driver: the headless browser (driven over WebDriver) that tests the page
+# `twopass report` writes: it loads without console errors, its images decode, its controls work.
 # clang, libclang-rt-14-dev: libFuzzer and clang's ASan/UBSan runtimes, for tests/fuzz/ only
 # (GCC has no libFuzzer).
 if ((fuzz)); then packages+=(clang libclang-rt-14-dev); fi

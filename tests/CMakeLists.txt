@@ -29,6 +29,15 @@ twopass_test_suite(pass2 twopass_pass2 twopass_pass1 twopass_firstpass twopass_p
 twopass_test_suite(scenes twopass_path_tracer twopass_pass1 twopass_firstpass twopass_pass2 twopass_gltf)
 # The comparison page's pieces (LUT, half floats, gzip, base64) and its assembly.
 twopass_test_suite(report twopass_report)
+# The page of `twopass report` in headless Chromium over WebDriver; skipped (exit 77, with the
+# reason) where chromium or chromedriver is missing. Not in the sanitizer build: the page and
+# the browser are the same there, and the CLI tests run `twopass report` itself under both.
+if(NOT TWOPASS_SANITIZE)
+  add_test(NAME report.browser
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_page.py --twopass $<TARGET_FILE:twopass>
+                   --out ${PROJECT_BINARY_DIR}/test-output/report/browser)
+  set_tests_properties(report.browser PROPERTIES LABELS "report;browser" SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
 # Command-line tests run build/twopass as a user would (exit codes, messages, outputs).
 twopass_test_suite(cli twopass_cli)
 if(TARGET test_cli)
