@@ -228,5 +228,16 @@ def build():
     return s
 
 
+def add_walk(s):
+    """The camera "walk": one second (24 frames at 24 fps) of a slow walk in from the doorway,
+    turning a little towards the window, for the temporal-stability bench (bench/TEMPORAL.md).
+    Added to this file only (the kitchen's variants, e.g. media/dusty-kitchen, keep their
+    cameras), after the still cameras, so their indices and images stay as they were."""
+    s.camera_path("walk", [(0.0, (3.75, 1.62, 3.55), (1.0, 1.05, 0.55)),
+                           (1.0, (3.35, 1.60, 3.05), (0.9, 1.08, 0.95))], 62.0, 1.5)
+
+
 if __name__ == "__main__":
-    build().write(g.output_folder(__file__), "kitchen")
+    kitchen = build()
+    add_walk(kitchen)
+    kitchen.write(g.output_folder(__file__), "kitchen")

@@ -421,6 +421,7 @@ class Scene:
         self.material_names = {}
         self.meshes = []
         self.cameras = []  # (name, eye, target, yfov_rad, aspect, up)
+        self.camera_paths = []  # (camera index, [(seconds, eye, target)], up): LINEAR keyframes
         self.lights = []   # (json, eye, target or None)
         self.images = []   # (uri, data)
         self.textures = []
@@ -549,6 +550,16 @@ class Scene:
     def camera(self, name, eye, target, yfov_deg, aspect, up=(0.0, 1.0, 0.0)):
         self.cameras.append((name, eye, target, math.radians(yfov_deg), aspect, up))
 
+    def camera_path(self, name, keys, yfov_deg, aspect, up=(0.0, 1.0, 0.0)):
+        """A camera moving through keys [(seconds, eye, target), ...] (times increasing): a glTF
+        animation of its node's translation and rotation, LINEAR (slerp for the rotation), at
+        rest at the first key. Its data goes after everything else in the buffer, so adding a
+        path leaves the bytes of a scene's meshes where they were."""
+        if len(keys) < 2 or any(b[0] <= a[0] for a, b in zip(keys, keys[1:])):
+            raise ValueError("camera_path: two or more keys with increasing times")
+        self.camera(name, keys[0][1], keys[0][2], yfov_deg, aspect, up)
+        self.camera_paths.append((len(self.cameras) - 1, keys, up))
+
     def point_light(self, name, position, candela, color=(1.0, 1.0, 1.0)):
         self.extensions.add("KHR_lights_punctual")
         self.lights.append(({"name": name, "type": "point", "color": [_r(c) for c in color],
@@ -580,10 +591,22 @@ class Scene:
         def blob(data, target):
             while len(binary) % 4:
                 binary.append(0)
-            buffer_views.append({"buffer": 0, "byteOffset": len(binary), "byteLength": len(data),
-                                 "target": target})
+            view = {"buffer": 0, "byteOffset": len(binary), "byteLength": len(data)}
+            if target is not None:  # vertex and index data; animation data has none
+                view["target"] = target
+            buffer_views.append(view)
             binary.extend(data)
             return len(buffer_views) - 1
+
+        def key_accessor(values, kind):
+            """Animation keys: times (SCALAR, with the min and max glTF requires) or values."""
+            rows = [v if isinstance(v, (tuple, list)) else (v,) for v in values]
+            data = b"".join(struct.pack("<" + "f" * len(r), *(f32(c) for c in r)) for r in rows)
+            acc = {"bufferView": blob(data, None), "componentType": 5126, "count": len(rows), "type": kind}
+            if kind == "SCALAR":
+                acc["min"], acc["max"] = [f32(min(values))], [f32(max(values))]
+            accessors.append(acc)
+            return len(accessors) - 1
 
         def vec_accessor(values, kind):
             comps = len(values[0])
@@ -628,8 +651,9 @@ class Scene:
             gltf_meshes.append({"name": m.name, "primitives": prims})
             nodes.append({"name": m.name, "mesh": len(gltf_meshes) - 1})
 
-        cameras = []
+        cameras, camera_nodes = [], []
         for (name, eye, target, yfov, aspect, up) in self.cameras:
+            camera_nodes.append(len(nodes))
             cameras.append({"name": name, "type": "perspective",
                             "perspective": {"yfov": _r(yfov, 7), "aspectRatio": _r(aspect),
                                             "znear": 0.01, "zfar": 100.0}})
@@ -648,6 +672,18 @@ class Scene:
                 up = (0.0, 1.0, 0.0) if abs(normalize(direction)[1]) < 0.99 else (0.0, 0.0, -1.0)
                 node["rotation"] = look_at_quaternion((0, 0, 0), direction, up)
             nodes.append(node)
+
+        animations = []
+        for (camera, keys, up) in self.camera_paths:
+            times = key_accessor([t for (t, _, _) in keys], "SCALAR")
+            moves = key_accessor([tuple(eye) for (_, eye, _) in keys], "VEC3")
+            turns = key_accessor([tuple(look_at_quaternion(eye, target, up)) for (_, eye, target) in keys], "VEC4")
+            node = camera_nodes[camera]
+            animations.append({"name": self.cameras[camera][0] + "_path",
+                               "samplers": [{"input": times, "output": moves, "interpolation": "LINEAR"},
+                                            {"input": times, "output": turns, "interpolation": "LINEAR"}],
+                               "channels": [{"sampler": 0, "target": {"node": node, "path": "translation"}},
+                                            {"sampler": 1, "target": {"node": node, "path": "rotation"}}]})
 
         doc = {"asset": {"version": "2.0", "generator": "twopass scenes/tools/gltfgen.py"}}
         if self.description:
@@ -669,6 +705,8 @@ class Scene:
             doc["cameras"] = cameras
         if lights:
             doc["extensions"] = {"KHR_lights_punctual": {"lights": lights}}
+        if animations:
+            doc["animations"] = animations
         doc["accessors"] = accessors
         doc["bufferViews"] = buffer_views
         doc["buffers"] = [{"uri": basename + ".bin", "byteLength": len(binary)}]
