@@ -369,6 +369,7 @@ class ComparisonPage {
       canvas.height = image.height;
       canvas.getContext('2d').putImageData(image, 0, 0);
       canvas.parentElement.classList.toggle('current', index === this.frameIndex);
+      if (index === this.frameIndex) canvas.parentElement.scrollIntoView({block: 'nearest', inline: 'nearest'});
     });
   }
 }

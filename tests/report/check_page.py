@@ -2,7 +2,8 @@
 """The page of `twopass report` in headless Chromium, driven over WebDriver (chromedriver).
 
 Renders a first pass, a final image (EXR and the PNG of the same render) and a path-traced
-reference of the kitchen at 336x192, writes the page, a three-frame batch page, then checks in
+reference of the kitchen at 336x192, writes the page, a 12-frame batch page and a page without
+reference, then checks in
 the browser: no console error, every canvas decoded (non-zero pixels), the split slider shows
 the left image at 100 and the right at 0, the exposure control brightens and darkens, the
 page's view transform matches OCIO's PNG within a few code values, the frame strip changes
@@ -142,6 +143,14 @@ class WebDriver:
             self.process.wait(timeout=10)
 
 
+def check_layout(driver, page):
+    """Nothing hidden shows (a display rule must not override the hidden attribute)."""
+    shown = driver.script("return [...document.querySelectorAll('[hidden]')].filter(e => e.offsetParent !== null)"
+                          ".map(e => e.id);")
+    if shown:
+        fail(f"{page}: hidden elements are shown: {shown}")
+
+
 # Helpers run in the page: pixel sums and exact copies of what a canvas shows, read from a
 # copy made for reading (reading the page's own canvases again and again makes Chromium warn).
 READ = """
@@ -199,6 +208,7 @@ def check_still_page(driver, page, png):
     driver.open("file://" + page)
     wait_until_ready(driver)
     check_console(driver, page)
+    check_layout(driver, page)
     canvases = driver.script(CANVAS_SUMS)
     panels = [c for c in canvases if c["id"].startswith("panel:")]
     if [c["id"] for c in panels] != ["panel:0", "panel:1", "panel:2", "panel:error"]:
@@ -256,15 +266,18 @@ def check_batch_page(driver, page):
     wait_until_ready(driver)
     check_console(driver, page)
     frames = driver.script("return [...document.querySelectorAll('.frame')].map(f => f.textContent);")
-    if len(frames) != 3:
-        fail(f"expected a strip of 3 frames, got {frames}")
+    if len(frames) != 12:
+        fail(f"expected a strip of 12 frames, got {frames}")
+    widths = driver.script("return [document.documentElement.scrollWidth, window.innerWidth];")
+    if widths[0] > widths[1]:
+        fail(f"the page is {widths[0]} px wide in a {widths[1]} px window (the strip should scroll instead)")
     before = driver.script(PIXELS_OF, "viewer")
     # Frame 2 is another image (the first pass) than frames 1 and 3 (final).
     driver.script("document.querySelectorAll('.frame')[1].click();")
     current = driver.script("return document.querySelector('.frame.current').textContent;")
     if current != frames[1] or driver.script(PIXELS_OF, "viewer") == before:
         fail(f"clicking the second frame did not show it (current: {current})")
-    print(f"  strip: {frames}; clicking the second shows it")
+    print(f"  strip of {len(frames)} frames scrolls within the window; clicking the second shows it")
     check_console(driver, page)
 
 
@@ -288,12 +301,13 @@ def main():
     run([twopass, "render", "--method", "final", "--particles", "200000", "--spp", "4", "-o", "final.exr",
          "-o", "final.png"] + common, out)
     run([twopass, "render", "--method", "path", "--spp", "8", "-o", "reference.exr"] + common, out)
-    for frame in (1, 2, 3):
+    for frame in range(1, 13):  # more than the window is wide: the strip must scroll, not the page
         shutil.copy(os.path.join(out, "final.exr" if frame != 2 else "firstpass.exr"),
                     os.path.join(out, f"batch.{frame:04d}.exr"))
     run([twopass, "report", "firstpass.exr", "final.exr", "--reference", "reference.exr", "-o", "page.html"], out)
-    run([twopass, "report", "batch.####.exr", "--frames", "1-3", "--reference", "reference.exr",
+    run([twopass, "report", "batch.####.exr", "--frames", "1-12", "--reference", "reference.exr",
          "-o", "batch.html"], out)
+    run([twopass, "report", "firstpass.exr", "final.exr", "-o", "plain.html"], out)
     print(f"check_page: page.html is {os.path.getsize(os.path.join(out, 'page.html')) // 1024} KB "
           f"for a {WIDTH}x{HEIGHT} first pass, final and reference")
 
@@ -304,6 +318,13 @@ def main():
             driver.screenshot(os.path.join(out, "page.png"))
             check_batch_page(driver, os.path.join(out, "batch.html"))
             driver.screenshot(os.path.join(out, "batch.png"))
+            driver.open("file://" + os.path.join(out, "plain.html"))  # no reference: no error panel, no legend
+            wait_until_ready(driver)
+            check_console(driver, "plain.html")
+            check_layout(driver, "plain.html")
+            if driver.script("return document.querySelectorAll('figure').length;") != 2:
+                fail("plain.html: expected two panels (first pass, final) and no error panel")
+            print("  page without a reference: two panels, no error panel or legend")
         finally:
             driver.quit()
     print(f"check_page: passed; screenshots {out}/page.png and batch.png")
