@@ -10,3 +10,7 @@ endforeach()
 if(TARGET speed_accuracy)
   target_link_libraries(speed_accuracy PRIVATE twopass_render twopass_image OpenImageIO::OpenImageIO)
 endif()
+# The temporal-stability bench renders through the method layer too (bench/TEMPORAL.md).
+if(TARGET temporal_stability)
+  target_link_libraries(temporal_stability PRIVATE twopass_render twopass_image OpenImageIO::OpenImageIO)
+endif()
