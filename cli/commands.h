@@ -14,5 +14,6 @@ int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
 int runFarm(const std::vector<std::string>& args);  // parses its own options (cli/farm_options.h)
+int runReport(const ReportOptions& options);
 
 }  // namespace twopass::cli

@@ -323,6 +323,10 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
   const std::vector<unsigned char> bytes =
       png ? encodePng(encodeForDisplay(image, display), image, path) : encodeExr(image, path);
 
+  writeFileAtomically(path, bytes);
+}
+
+void writeFileAtomically(const fs::path& path, const std::vector<unsigned char>& bytes) {
   writeDurablyAndRename(temporarySibling(path), bytes, path);  // removes its temporary when it fails
 }
 
