@@ -271,9 +271,11 @@ static int compareTp1(const std::string& pathA, const std::string& pathB, long s
   std::memcpy(&versionB, b.data() + 8, 4);
   std::string message = "version " + std::to_string(versionA);
   if (secondsOffset < 0) {
-    // Solution file version 3 (pass1_hmcr/solution_file.cpp): 32 header bytes, sceneHash (8),
-    // Pass1Settings (69), iterations (4), incrementalIterations (4), particles (8), seconds.
+    // Solution file version 3 (pass1_solution/solution_file.cpp): 32 header bytes, sceneHash
+    // (8), Pass1Settings (69; 94 from version 4), iterations (4), incrementalIterations (4),
+    // particles (8), seconds.
     if (versionA == 3) secondsOffset = 32 + 8 + 69 + 4 + 4 + 8;
+    else if (versionA == 4) secondsOffset = 32 + 8 + 94 + 4 + 4 + 8;
     else message += ": layout unknown here, set TP1_SECONDS_OFFSET; only the checksum is masked";
   }
   auto masked = [&](size_t i) {

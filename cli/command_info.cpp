@@ -1,4 +1,6 @@
 // `twopass info SCENE`: what the loader made of a file, and everything it did not support.
+// `twopass info SOLUTION`: the settings a pass-1 solution was computed with and how it ended.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -7,6 +9,8 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "pass1_solution/solution_file.h"
+#include "render/render_frames.h"
 #include "scene/gltf/gltf_loader.h"
 
 namespace twopass::cli {
@@ -97,9 +101,58 @@ void describeMedia(const SceneDescription& scene, std::ostream& out) {
   }
 }
 
+// The shortest text that reads back as the same number (0.0005, not 0.000500000024).
+template <typename Number>
+std::string exact(Number value) {
+  char text[64];
+  const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+  return std::string(text, end);
+}
+
+const char* yesNo(bool value) { return value ? "yes" : "no"; }
+
+// One "name: value" line per setting, so that scripts and tests can read them back.
+int describeSolution(const std::filesystem::path& file, std::ostream& out) {
+  const SolutionSummary summary = readSolutionSummary(file);
+  const Pass1Settings& s = summary.settings;
+  const Pass1Statistics& t = summary.statistics;
+  out << "pass-1 solution: " << file.string() << " (version " << summary.version << ")\n";
+  out << "scene hash: " << hashText(summary.sceneHash) << "\n";
+  out << "settings:\n";
+  out << "  particles: " << s.particles << (s.particles ? "" : " (no particle budget)") << "\n";
+  out << "  time budget: " << exact(s.timeBudgetSeconds) << " s\n";
+  out << "  incremental time budget: " << exact(s.incrementalTimeBudgetSeconds) << " s\n";
+  out << "  convergence: " << exact(s.convergence) << "\n";
+  out << "  eps: " << exact(s.eps) << "\n";
+  out << "  min area fraction: " << exact(s.minAreaFraction) << "\n";
+  out << "  seed: " << s.seed << "\n";
+  out << "  particles per iteration: " << s.particlesPerIteration << (s.particlesPerIteration ? "" : " (automatic)")
+      << "\n";
+  out << "  incremental particle share: " << exact(s.incrementalParticleShare) << "\n";
+  out << "  timed particles per iteration: " << s.timedParticlesPerIteration << "\n";
+  out << "  timed iterations cover patches: " << yesNo(s.timedIterationsCoverPatches) << "\n";
+  out << "  incremental unshot fraction: " << exact(s.incrementalUnshotFraction) << "\n";
+  out << "  max iterations: " << s.maxIterations << "\n";
+  out << "  max specular depth: " << s.maxSpecularDepth << "\n";
+  out << "  clusters: " << yesNo(s.useClusters) << "\n";
+  out << "  max links per element: " << s.maxLinksPerElement << "\n";
+  out << "outcome:\n";
+  out << "  iterations: " << t.iterations << "\n";
+  out << "  incremental iterations: " << t.incrementalIterations << "\n";
+  out << "  particles shot: " << t.particles << "\n";
+  out << "  seconds: " << exact(t.seconds) << "\n";
+  out << "  emitted power: " << exact(t.emittedPower) << " W\n";
+  out << "  unshot fraction: " << exact(t.unshotFraction) << "\n";
+  out << "  relative standard error: " << exact(t.relativeStandardError) << "\n";
+  out << "  links merged into parents: " << t.linksMergedIntoParents << "\n";
+  out << "  incremental iterations left: " << t.incrementalIterationsLeft << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int runInfo(const InfoOptions& options) {
+  if (looksLikeSolutionFile(options.scene)) return describeSolution(options.scene, std::cout);
   GltfLoadOptions loadOptions;
   loadOptions.allowExternalFiles = options.allowExternalFiles;
   const SceneDescription scene = loadGltfScene(options.scene, loadOptions);

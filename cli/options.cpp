@@ -513,8 +513,10 @@ std::string usage() {
   appendEntry(out, "pass1 SCENE -o FILE",
               withFlagList("compute pass 1 (radiosity) and save the view-independent solution", passOneOptionTable(),
                            "-o"));
-  appendEntry(out, "info SCENE",
-              withFlagList("triangles, materials, lights, cameras, bounds and warnings", infoOptionTable()));
+  appendEntry(out, "info SCENE|SOLUTION",
+              withFlagList("triangles, materials, lights, cameras, bounds and warnings; or the settings and outcome of "
+                           "a pass-1 solution",
+                           infoOptionTable()));
   appendEntry(out, "compare IMAGE REFERENCE",
               withFlagList("RMSE, relative MSE, mean relative bias, worst pixel", compareOptionTable()));
   out += "\nrender options:\n";

@@ -192,22 +192,32 @@ uint64_t hashSolution(const Pass1Solution& solution) {
 
 uint64_t hashSceneForPass1(const RenderScene& scene) {
   const SceneDescription& d = scene.description();
-  uint64_t h = 0x7477'6f70'6173'7331ull;
+  uint64_t h = 0x7477'6f70'6173'7332ull;
   auto add = [&](const void* data, size_t bytes) { hashBytes(h, data, bytes); };
+  // Each array with its length first, so that bytes moved from one array to the next (a
+  // vertex's normal dropped and a uv added) still change the hash.
+  auto addArray = [&](const auto& values) {
+    const uint64_t n = values.size();
+    add(&n, sizeof n);
+    add(values.data(), values.size() * sizeof(values[0]));
+  };
   const TriangleGeometry& g = d.geometry;
-  add(g.positions.data(), g.positions.size() * sizeof(Vec3));
-  add(g.indices.data(), g.indices.size() * 4);
-  add(g.materialIds.data(), g.materialIds.size() * 4);
-  add(g.uvs.data(), g.uvs.size() * sizeof(Vec2));
+  addArray(g.positions);
+  addArray(g.normals);  // shading normals: mirrors and glass reflect and refract about them
+  addArray(g.indices);
+  addArray(g.materialIds);
+  addArray(g.uvs);
   for (const Material& m : d.materials) {
-    const float values[] = {float(m.kind), m.baseColor.x, m.baseColor.y, m.baseColor.z, float(m.baseColorTexture),
-                            m.emission.x, m.emission.y, m.emission.z, m.ior, float(m.doubleSided)};
+    const float values[] = {float(m.kind),     m.baseColor.x,         m.baseColor.y, m.baseColor.z,
+                            float(m.baseColorTexture), float(m.baseColorTexCoord), m.emission.x,
+                            m.emission.y,      m.emission.z,          m.ior,         float(m.doubleSided)};
     add(values, sizeof values);
+    add(&m.interiorMedium, sizeof m.interiorMedium);
   }
   for (const Texture& t : d.textures) {
-    const int dims[2] = {t.width, t.height};
+    const int dims[5] = {t.width, t.height, int(t.wrapS), int(t.wrapT), int(t.nearest)};
     add(dims, sizeof dims);
-    add(t.rgb.data(), t.rgb.size() * sizeof(float));
+    addArray(t.rgb);
   }
   for (const PunctualLight& l : d.lights) {
     const float values[] = {float(l.kind), l.position.x, l.position.y, l.position.z, l.direction.x, l.direction.y,
@@ -215,6 +225,15 @@ uint64_t hashSceneForPass1(const RenderScene& scene) {
                             l.outerConeAngle};
     add(values, sizeof values);
   }
+  // Media: pass 1 treats them as vacuum today, but the hash also tells a batch's frames of
+  // one scene from another's (render_frames.h), and the path tracer renders them.
+  for (const HomogeneousMedium& m : d.media) {
+    const float values[] = {m.sigmaA.x, m.sigmaA.y, m.sigmaA.z, m.sigmaS.x, m.sigmaS.y, m.sigmaS.z, m.g};
+    add(values, sizeof values);
+  }
+  const uint64_t counts[4] = {d.materials.size(), d.textures.size(), d.lights.size(), d.media.size()};
+  add(counts, sizeof counts);
+  add(&d.sceneMedium, sizeof d.sceneMedium);
   return h;
 }
 

@@ -33,8 +33,8 @@ struct Pass1Statistics {
   double unshotFraction = 0;  // of the emitted power, at the end
   double relativeStandardError = 0;  // per-element error estimate, optimistic (Pass1Settings::convergence); 0 if no regular phase
   uint64_t linksMergedIntoParents = 0;
-  // The incremental phase's plan (pass1_hmcr/incremental_plan.h); not kept in the solution
-  // file (0 after loading one). unshotDecay: the factor by which an incremental step was
+  // The incremental phase's plan (pass1_hmcr/incremental_plan.h), kept in the solution file
+  // since its version 4. unshotDecay: the factor by which an incremental step was
   // last seen (or, before two steps, assumed) to multiply the unshot power, about the mean
   // albedo the light meets. When the phase did not finish: the steps it still needed, their
   // particles at its last scale, and the smallest particle budget that would finish it.
@@ -131,7 +131,8 @@ class Pass1Solution {
   CornerValues corners_;  // built by buildCornerValues()
 };
 
-// A hash of everything pass 1 depends on: geometry, materials, textures, lights.
+// A hash of everything pass 1 depends on: positions, shading normals, uvs, triangles,
+// materials, textures (with their samplers), lights, and the media (for batches of frames).
 uint64_t hashSceneForPass1(const RenderScene& scene);
 
 // A hash of what pass 2 reads of a solution (its scene's hash, radiosity, irradiance and

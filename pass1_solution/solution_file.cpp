@@ -112,9 +112,13 @@ class Reader {
   std::string file_;
 };
 
+// Every setting that changes the solution (threads do not: pass 1 is deterministic across
+// thread counts under a particle budget).
 void writeSettings(Writer& w, const Pass1Settings& s) {
-  w.put(s.particles), w.put(s.timeBudgetSeconds), w.put(s.convergence), w.put(s.eps), w.put(s.minAreaFraction);
-  w.put(s.seed), w.put(s.particlesPerIteration), w.put(s.incrementalUnshotFraction), w.put(s.maxIterations);
+  w.put(s.particles), w.put(s.timeBudgetSeconds), w.put(s.incrementalTimeBudgetSeconds), w.put(s.convergence);
+  w.put(s.eps), w.put(s.minAreaFraction), w.put(s.seed), w.put(s.particlesPerIteration);
+  w.put(s.incrementalParticleShare), w.put(s.timedParticlesPerIteration), w.put(uint8_t(s.timedIterationsCoverPatches));
+  w.put(s.incrementalUnshotFraction), w.put(s.maxIterations);
   w.put(int32_t(s.maxSpecularDepth)), w.put(uint8_t(s.useClusters)), w.put(s.maxLinksPerElement);
 }
 
@@ -122,11 +126,15 @@ Pass1Settings readSettings(Reader& r) {
   Pass1Settings s;
   s.particles = r.get<uint64_t>();
   s.timeBudgetSeconds = r.get<double>();
+  s.incrementalTimeBudgetSeconds = r.get<double>();
   s.convergence = r.get<double>();
   s.eps = r.get<float>();
   s.minAreaFraction = r.get<float>();
   s.seed = r.get<uint64_t>();
   s.particlesPerIteration = r.get<uint64_t>();
+  s.incrementalParticleShare = r.get<double>();
+  s.timedParticlesPerIteration = r.get<uint64_t>();
+  s.timedIterationsCoverPatches = r.get<uint8_t>() != 0;
   s.incrementalUnshotFraction = r.get<double>();
   s.maxIterations = r.get<uint32_t>();
   s.maxSpecularDepth = r.get<int32_t>();
@@ -139,6 +147,8 @@ void writeStatistics(Writer& w, const Pass1Statistics& s) {
   w.put(s.iterations), w.put(s.incrementalIterations), w.put(s.particles), w.put(s.seconds), w.put(s.emittedPower);
   w.put(s.absorbedPower), w.put(s.escapedPower), w.put(s.unshotPower), w.put(s.unshotFraction);
   w.put(s.relativeStandardError), w.put(s.linksMergedIntoParents);
+  w.put(s.unshotDecay), w.put(s.incrementalIterationsLeft), w.put(s.incrementalParticlesLeft);
+  w.put(s.incrementalMinimumParticles);
 }
 
 Pass1Statistics readStatistics(Reader& r) {
@@ -154,6 +164,10 @@ Pass1Statistics readStatistics(Reader& r) {
   s.unshotFraction = r.get<double>();
   s.relativeStandardError = r.get<double>();
   s.linksMergedIntoParents = r.get<uint64_t>();
+  s.unshotDecay = r.get<double>();
+  s.incrementalIterationsLeft = r.get<uint32_t>();
+  s.incrementalParticlesLeft = r.get<uint64_t>();
+  s.incrementalMinimumParticles = r.get<uint64_t>();
   return s;
 }
 
@@ -234,22 +248,10 @@ std::vector<unsigned char> solutionFileAround(const unsigned char* payload, size
   return file;
 }
 
-Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene) {
-  const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(name + ": cannot open the pass-1 solution file");
-  // One read into a buffer of the file's size: through istreambuf_iterator the country
-  // kitchen's 191 MB took about 1.5 s (a byte at a time into a vector that kept growing).
-  const std::streamoff fileBytes = in.tellg();
-  if (fileBytes < 0) throw InputError(name + ": cannot read the pass-1 solution file");
-  std::vector<unsigned char> bytes(static_cast<size_t>(fileBytes));
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
-    throw InputError(name + ": cannot read the pass-1 solution file");
-  return readSolution(bytes, name, scene);
-}
+namespace {
 
-Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene) {
+// Checks the header (magic, version, size, checksum); returns a reader over the payload.
+Reader payloadReader(const std::vector<unsigned char>& bytes, const std::string& name) {
   Reader header(bytes.data(), bytes.size(), name);
   if (bytes.size() < kHeaderBytes) header.fail("truncated (no header)");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) header.fail("is not a twopass pass-1 solution (bad magic)");
@@ -264,12 +266,54 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
   if (payloadBytes != bytes.size() - kHeaderBytes) header.fail("truncated (payload size mismatch)");
   const unsigned char* payload = bytes.data() + kHeaderBytes;
   if (checksum(payload, payloadBytes) != expectedChecksum) header.fail("is corrupt (checksum mismatch)");
+  return Reader(payload, payloadBytes, name);
+}
 
-  Reader r(payload, payloadBytes, name);
+std::vector<unsigned char> readWholeFile(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(name + ": cannot open the pass-1 solution file");
+  // One read into a buffer of the file's size: through istreambuf_iterator the country
+  // kitchen's 191 MB took about 1.5 s (a byte at a time into a vector that kept growing).
+  const std::streamoff fileBytes = in.tellg();
+  if (fileBytes < 0) throw InputError(name + ": cannot read the pass-1 solution file");
+  std::vector<unsigned char> bytes(static_cast<size_t>(fileBytes));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
+    throw InputError(name + ": cannot read the pass-1 solution file");
+  return bytes;
+}
+
+}  // namespace
+
+Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene) {
+  return readSolution(readWholeFile(file), file.string(), scene);
+}
+
+bool looksLikeSolutionFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char magic[8] = {};
+  return in.read(magic, 8) && std::memcmp(magic, kMagic, 8) == 0;
+}
+
+SolutionSummary readSolutionSummary(const std::filesystem::path& file) {
+  const std::vector<unsigned char> bytes = readWholeFile(file);
+  Reader r = payloadReader(bytes, file.string());
+  SolutionSummary summary;
+  summary.version = kSolutionFileVersion;
+  summary.sceneHash = r.get<uint64_t>();
+  summary.settings = readSettings(r);
+  summary.statistics = readStatistics(r);
+  return summary;
+}
+
+Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene) {
+  Reader r = payloadReader(bytes, name);
   Pass1Solution s;
   s.sceneHash = r.get<uint64_t>();
   if (s.sceneHash != hashSceneForPass1(scene))
-    r.fail("was computed for another scene (geometry, materials or lights differ)");
+    r.fail("was computed for another scene (its geometry, normals, texture coordinates, materials, textures, "
+           "lights or media differ): recompute pass 1 for this scene");
   s.settings = readSettings(r);
   s.statistics = readStatistics(r);
   ElementHierarchy& h = s.hierarchy;

@@ -1,6 +1,6 @@
 // The pass-1 solution on disk: a versioned, checksummed binary file holding the patches,
 // element trees, clusters, radiosity, irradiance, links, settings, statistics and a hash
-// of the scene (geometry, materials, textures, lights) it was computed for.
+// of the scene it was computed for (hashSceneForPass1).
 //
 // Layout (little-endian): "TWOPASS1" | u32 version | u32 0 | u64 payload bytes |
 // u64 payload checksum | payload. Pass 1 is view-independent, so one file serves every
@@ -21,7 +21,9 @@ class RenderScene;
 // 2: links may carry kLinkCaustic (a version-1 file has no links for that light).
 // 3: kLinkCaustic also covers light that curved glass bent (SpecularChain::undeviated); pass 2
 //    would count that light twice from a version-2 file.
-inline constexpr uint32_t kSolutionFileVersion = 3;
+// 4: the scene hash covers normals, samplers and media; every setting and the incremental
+//    plan's statistics are stored (issue 26).
+inline constexpr uint32_t kSolutionFileVersion = 4;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);
@@ -32,6 +34,19 @@ void saveSolution(const Pass1Solution& solution, const std::filesystem::path& fi
 Pass1Solution loadSolution(const std::filesystem::path& file, const RenderScene& scene);
 // The same from the bytes of a file; `name` is the file named in the messages.
 Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene);
+
+// What `twopass info FILE` shows of a solution without its scene: the settings it was
+// computed with and how it ended.
+struct SolutionSummary {
+  uint32_t version = 0;
+  uint64_t sceneHash = 0;
+  Pass1Settings settings;
+  Pass1Statistics statistics;
+};
+// True when the file begins with a solution's magic bytes.
+bool looksLikeSolutionFile(const std::filesystem::path& file);
+// Checks the header and checksum as loadSolution does (throws InputError naming the file).
+SolutionSummary readSolutionSummary(const std::filesystem::path& file);
 
 // A file's bytes around `payload`: the header with its version, size and checksum (for the
 // fuzzer and the tests, which make files the checksum lets through).

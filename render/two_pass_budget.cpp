@@ -50,7 +50,7 @@ std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupt
   message << "pass 1 stopped " << limit << " after " << s.iterations << " iterations with " << 100 * s.unshotFraction
           << "% of the emitted power not yet distributed (the incremental phase goes on to "
           << 100 * used.incrementalUnshotFraction << "%): the first pass lacks that light and 'final' comes out darker";
-  if (s.incrementalIterationsLeft == 0) return message.str();  // a loaded solution: no plan
+  if (s.incrementalIterationsLeft == 0) return message.str();  // no plan was made
   // What would finish it: the steps follow from the albedo, not the budget (incremental_plan.h).
   message << ". Each incremental step leaves about " << s.unshotDecay
           << " of the unshot power (the mean albedo the light meets), so the phase needs about "
