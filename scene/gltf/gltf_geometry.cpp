@@ -65,14 +65,17 @@ class GeometryBuilder {
       needNormals_ = needNormals_ || p.hasNormals;
       needUvs_ = needUvs_ || p.hasUvs;
     }
+    // Counted before anything is allocated, naming the instance that passes the limit (sizes
+    // below it also keep every index and triangle number within 32 bits).
     for (const auto& p : plans) {
       triangles += p.triangles;
       vertices += (p.hasNormals || !needNormals_) ? p.positions.count : 3 * uint64_t(p.triangles);
+      if (triangles > kMaxTriangles || vertices > kMaxVertices)
+        ctx_.fail(jsonPath("nodes", size_t(p.node)) + " -> " + p.path,
+                  "brings the scene to " + std::to_string(triangles) + " triangles / " + std::to_string(vertices) +
+                      " vertices, beyond the loader's limit (" + std::to_string(kMaxTriangles) + " / " +
+                      std::to_string(kMaxVertices) + ")");
     }
-    if (triangles > kMaxTriangles || vertices > kMaxVertices)
-      ctx_.fail("", std::to_string(triangles) + " triangles / " + std::to_string(vertices) +
-                        " vertices exceed the loader's limit (" + std::to_string(kMaxTriangles) + " / " +
-                        std::to_string(kMaxVertices) + ")");
     auto& g = scene_.geometry;
     g.positions.reserve(size_t(vertices));
     if (needNormals_) g.normals.reserve(size_t(vertices));
@@ -154,11 +157,25 @@ class GeometryBuilder {
     return w;
   }
 
-  // Unit world normal, or zero when the data gives none usable (replaced later).
+  // Unit world normal, or zero when the data gives a zero-length one (replaced later). A NaN
+  // or infinite component is bad data, not a missing normal: refused.
   Vec3 worldNormal(const PrimitivePlan& p, size_t i) {
-    const Vec3 n = p.world->transformNormal(readVec3(p.normals, i));
+    const Vec3 local = readVec3(p.normals, i);
+    if (!isFinite(local))
+      ctx_.fail(jsonPath("accessors", p.normals.accessor),
+                "NORMAL element " + std::to_string(i) + " is not finite (NaN or infinite)");
+    const Vec3 n = p.world->transformNormal(local);
     const float len = length(n);
     return std::isfinite(len) && len > 0 ? n / len : Vec3(0.0f);
+  }
+
+  Vec2 texCoord(const PrimitivePlan& p, size_t i) {
+    if (!p.hasUvs) return Vec2();
+    const Vec2 uv = readTexCoord(p.uvs, i);
+    if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
+      ctx_.fail(jsonPath("accessors", p.uvs.accessor),
+                "TEXCOORD_0 element " + std::to_string(i) + " is not finite (NaN or infinite)");
+    return uv;
   }
 
   void emit(const PrimitivePlan& p) {
@@ -184,7 +201,7 @@ class GeometryBuilder {
       if (p.hasNormals)
         for (size_t i = 0; i < p.normals.count; ++i) g.normals.push_back(worldNormal(p, i));
       if (needUvs_)
-        for (size_t i = 0; i < p.positions.count; ++i) g.uvs.push_back(p.hasUvs ? readTexCoord(p.uvs, i) : Vec2());
+        for (size_t i = 0; i < p.positions.count; ++i) g.uvs.push_back(texCoord(p, i));
     } else {
       world.reserve(p.positions.count);
       for (size_t i = 0; i < p.positions.count; ++i) world.push_back(worldPosition(p, i));
@@ -215,7 +232,7 @@ class GeometryBuilder {
           g.indices.push_back(uint32_t(g.positions.size()));
           g.positions.push_back(positions[k]);
           g.normals.push_back(unit);
-          if (needUvs_) g.uvs.push_back(p.hasUvs ? readTexCoord(p.uvs, k) : Vec2());
+          if (needUvs_) g.uvs.push_back(texCoord(p, k));
         }
       }
       g.materialIds.push_back(material);

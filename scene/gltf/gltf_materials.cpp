@@ -56,9 +56,12 @@ class MaterialConverter {
     if (!m.emissiveFactor.empty()) {
       if (m.emissiveFactor.size() != 3) ctx_.fail(path + "/emissiveFactor", "must have 3 numbers");
       const double strength = number(ext, "KHR_materials_emissive_strength", "emissiveStrength", 1.0, path);
-      if (strength < 0) ctx_.fail(path + "/extensions/KHR_materials_emissive_strength/emissiveStrength", "is negative");
+      const std::string strengthPath = path + "/extensions/KHR_materials_emissive_strength/emissiveStrength";
+      if (strength < 0) ctx_.fail(strengthPath, "is negative");
       const Rgb factor = unitColor(m.emissiveFactor, path + "/emissiveFactor");
       out.emission = factor * float(strength);
+      // A number past float's range (1e39, or 1e999 which the JSON parser reads as infinity).
+      if (!std::isfinite(float(strength))) ctx_.fail(strengthPath, "is not finite (or too large)");
     }
 
     const double transmission = number(ext, "KHR_materials_transmission", "transmissionFactor", 0.0, path);
@@ -80,7 +83,8 @@ class MaterialConverter {
     } else if (transmission > 0) {
       if (transmission >= kGlassMinTransmission) {
         out.kind = MaterialKind::Dielectric;
-        if (!(ior >= 1.0)) ctx_.fail(path + "/extensions/KHR_materials_ior/ior", "must be at least 1 for glass");
+        if (!(ior >= 1.0) || !std::isfinite(float(ior)))
+          ctx_.fail(path + "/extensions/KHR_materials_ior/ior", "must be a finite number of at least 1 for glass");
         out.ior = float(ior);
         if (roughness > kMirrorMaxRoughness)
           ctx_.warnings.add("rough transmission (roughness > 0.1) rendered as smooth glass", named);

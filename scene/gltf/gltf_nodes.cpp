@@ -39,6 +39,7 @@ Mat4d localTransform(const LoadContext& ctx, const tinygltf::Node& node, size_t 
   if (r.size() == 4) {
     const double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
     if (!(len > 0)) ctx.fail(path + "/rotation", "is not a unit quaternion (zero length)");
+    if (!std::isfinite(len)) ctx.fail(path + "/rotation", "is not a unit quaternion (too long to normalise)");
     std::copy_n(r.begin(), 4, rotation);
   }
   if (t.size() == 3) std::copy_n(t.begin(), 3, translation);
@@ -132,7 +133,8 @@ std::vector<int> addCameras(LoadContext& ctx, const tinygltf::Model& model, cons
     }
     const double yfov = cam.perspective.yfov, aspect = cam.perspective.aspectRatio;
     if (!(yfov > 0 && yfov < kPi)) ctx.fail(path + "/perspective/yfov", "must lie in (0, pi)");
-    if (!(aspect >= 0 && std::isfinite(aspect))) ctx.fail(path + "/perspective/aspectRatio", "must be positive");
+    if (!(aspect >= 0 && std::isfinite(float(aspect))))
+      ctx.fail(path + "/perspective/aspectRatio", "must be a finite positive number");
     Camera lens;
     lens.name = !cam.name.empty() ? cam.name : !node.name.empty() ? node.name : path;
     lens.yfov = float(yfov);
@@ -169,6 +171,7 @@ void addLights(LoadContext& ctx, const tinygltf::Model& model, const nlohmann::j
     if (!light.color.empty()) {
       if (light.color.size() != 3 || !allFinite(light.color)) ctx.fail(path + "/color", "must be 3 finite numbers");
       color = Rgb(float(light.color[0]), float(light.color[1]), float(light.color[2]));
+      if (!isFinite(color)) ctx.fail(path + "/color", "must be 3 finite numbers");
       if (color.x < 0 || color.y < 0 || color.z < 0) ctx.fail(path + "/color", "is negative");
     }
     if (!(light.intensity >= 0 && std::isfinite(light.intensity)))
@@ -191,6 +194,8 @@ void addLights(LoadContext& ctx, const tinygltf::Model& model, const nlohmann::j
     if (!isFinite(out.position) || (out.kind != PunctualKind::Point && isBlack(out.direction)))
       ctx.fail(jsonPath("nodes", size_t(v)), "the light's world transform is degenerate");
     out.intensity = color * float(light.intensity / kLumensPerWatt);
+    if (!isFinite(out.intensity))  // finite in the file but past float's range
+      ctx.fail(path + "/intensity", "is too large (times the colour, past the largest float)");
     scene.lights.push_back(out);
   }
 }

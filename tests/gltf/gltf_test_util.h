@@ -2,6 +2,10 @@
 // as .glb, as .gltf with a data: URI, or as .gltf with an external .bin.
 #pragma once
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -175,6 +179,54 @@ std::string inputErrorOf(F&& f) {
   ADD_FAILURE() << "no InputError thrown";
   return "";
 }
+
+// Runs `load` in a child process whose address space is limited to what it has now plus
+// `headroomBytes`, and returns the InputError's message ("" when the child loaded the scene,
+// "<out of memory>" when an allocation failed, "<crashed>" for a death by signal). Under the
+// sanitizers, which reserve terabytes of shadow memory, the limit is left out.
+template <class F>
+std::string inputErrorWithin(size_t headroomBytes, F&& load) {
+  int pipeEnds[2];
+  if (pipe(pipeEnds) != 0) return "<no pipe>";
+  const pid_t child = fork();
+  if (child == 0) {
+    close(pipeEnds[0]);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(TWOPASS_SANITIZE)
+    size_t pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGE_SIZE)) + headroomBytes;
+    const rlimit r{limit, limit};
+    setrlimit(RLIMIT_AS, &r);
+#else
+    (void)headroomBytes;
+#endif
+    std::string message;
+    int code = 0;
+    try {
+      load();
+    } catch (const InputError& e) {
+      message = e.what();
+    } catch (const std::bad_alloc&) {
+      message = "<out of memory>";
+      code = 1;
+    }
+    const ssize_t written = write(pipeEnds[1], message.data(), message.size());
+    _exit(written == ssize_t(message.size()) ? code : 2);
+  }
+  close(pipeEnds[1]);
+  std::string message;
+  char buffer[512];
+  for (ssize_t n; (n = read(pipeEnds[0], buffer, sizeof buffer)) > 0;) message.append(buffer, size_t(n));
+  close(pipeEnds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (!WIFEXITED(status)) return "<crashed>";
+  return message;
+}
+
+// What inputErrorWithin allows beyond the process's size: far less than the absurd sizes the
+// tests claim, far more than loading a small scene needs.
+inline constexpr size_t kLoaderHeadroomBytes = size_t(256) << 20;
 
 inline bool hasWarningContaining(const SceneDescription& s, const std::string& text) {
   for (const auto& w : s.warnings)

@@ -269,7 +269,9 @@ TEST(GltfErrors, HugeImageDimensionsAreRefused) {
   b.addNode({{"mesh", b.addTriangleMesh(b.addMaterial({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}))}});
   b.doc["images"] = json::array({json{{"bufferView", b.addView(png.data(), png.size())}, {"mimeType", "image/png"}}});
   b.doc["textures"] = json::array({json{{"source", 0}}});
-  expectMessage(inputErrorOf([&] { loadGltfScene(b.write(testFolder(), "bomb", Packing::Glb)); }),
+  // In a child limited to 256 MB more than it has: a decoder that allocated first would fail.
+  const auto file = b.write(testFolder(), "bomb", Packing::Glb);
+  expectMessage(inputErrorWithin(kLoaderHeadroomBytes, [&] { loadGltfScene(file); }),
                 {"bomb.glb", "/images/0", "100000 x 100000"});
 }
 
