@@ -60,6 +60,19 @@ TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
   EXPECT_FALSE(fs::exists(dir / "out.exr"));
 }
 
+TEST(CliPass1, AbsurdPassOneOptionsAreRefusedNamingTheOption) {
+  const auto dir = freshTestDir("pass1-absurd");
+  writeTinyScene(dir);
+  for (const char* option : {"--particles 1099511627777", "--particles 999", "--threads 100000", "--time 1e300",
+                             "--time 0", "--eps 2", "--eps nan", "--min-area 0", "--seed -1"}) {
+    const CommandResult r = runTwopass(std::string("pass1 tiny.gltf -o x.tp1 ") + option, dir);
+    EXPECT_EQ(r.exitCode, 1) << option;
+    const std::string flag = std::string(option).substr(0, std::string(option).find(' '));
+    EXPECT_NE(r.err.find("option " + flag + ": expected"), std::string::npos) << option << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.tp1")) << option;
+  }
+}
+
 // A time budget too short for pass 1's incremental phase is said, not silently rendered
 // dark; a pass 1 that finishes it says nothing.
 TEST(CliPass1, PassOneCutShortByTheTimeBudgetWarns) {

@@ -65,7 +65,15 @@ INSTANTIATE_TEST_SUITE_P(
                     BadOptionCase{"--camera nosuchcamera", "nosuchcamera"},
                     BadOptionCase{"-o picture.jpg", "picture.jpg"}, BadOptionCase{"--link-standin -1", "--link-standin"},
                     BadOptionCase{"--link-standin 0.1 --method guided", "--link-standin"},
-                    BadOptionCase{"--alpha 0", "--alpha"}),
+                    BadOptionCase{"--alpha 0", "--alpha"}, BadOptionCase{"--spp 16777217", "--spp"},
+                    BadOptionCase{"--spp 99999999999999999999999", "--spp"},
+                    BadOptionCase{"--particles 1099511627777", "--particles"},
+                    BadOptionCase{"--particles 1e30", "--particles"},
+                    BadOptionCase{"--particles 18446744073709551616", "--particles"},
+                    BadOptionCase{"--threads 100000", "--threads"}, BadOptionCase{"--threads -1", "--threads"},
+                    BadOptionCase{"--time 1e300", "--time"}, BadOptionCase{"--time inf", "--time"},
+                    BadOptionCase{"--time 1e999", "--time"}, BadOptionCase{"--resolution 65536x65536", "GB"},
+                    BadOptionCase{"--resolution 4294967297x8", "--resolution"}),
     [](const testing::TestParamInfo<BadOptionCase>& info) {
       std::string name;
       for (char c : info.param.arguments) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
@@ -128,7 +136,9 @@ TEST(Cli, InfoDescribesTheScene) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("\ntriangles: 4\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lights: 2 emissive triangles"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("cam"), std::string::npos) << r.out;
+  // The camera's own line ("cam" alone would match the "cameras:" heading of any scene).
+  EXPECT_NE(r.out.find("\ncameras: 1\n  [0] cam at (0, 0.5, 2) looking (0, 0, -1), vertical fov "), std::string::npos)
+      << r.out;
 }
 
 TEST(Cli, SameSeedIsIdenticalAcrossThreadCountsAndCompareSaysSo) {
