@@ -266,8 +266,11 @@ void validateOutputPath(const fs::path& path) {
     throw InputError("output '" + path.string() + "': directory '" + directory.string() + "' does not exist");
   if (!fs::is_directory(directory, error))
     throw InputError("output '" + path.string() + "': '" + directory.string() + "' is not a directory");
+  // A folder that cannot be written (permissions, a read-only filesystem) is the system's
+  // refusal, not bad input: exit 2, as when writing fails later; said before any rendering.
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
-    throw InputError("output '" + path.string() + "': directory '" + directory.string() + "' is not writable");
+    throw SystemError("cannot write '" + path.string() + "': directory '" + directory.string() +
+                      "' is not writable (" + std::system_category().message(errno) + ")");
   createWriter(path);  // an OIIO lacking the writer fails now, not after the render
 }
 

@@ -1,5 +1,6 @@
 #include "pass1_solution/solution_file.h"
 
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -206,13 +207,28 @@ void writePayload(Writer& w, const Pass1Solution& s) {
 
 }  // namespace
 
+namespace {
+
+// What the last failed call said (streams keep no error of their own).
+std::string lastError() { return errno != 0 ? std::strerror(errno) : "input/output error"; }
+
+}  // namespace
+
 void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
   Writer counter;
   writePayload(counter, s);
   const std::filesystem::path temporary = file.string() + ".partial";
+  // A full disk, a quota or a file-size limit: the temporary goes, an existing file stays.
+  auto fail = [&](const std::string& what) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw SystemError(file.string() + ": " + what);
+  };
   {
+    errno = 0;
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw SystemError(file.string() + ": cannot write the pass-1 solution");
+    if (!out) throw SystemError(file.string() + ": cannot write the pass-1 solution (creating " +
+                                temporary.string() + ": " + lastError() + ")");
     // The header holds the checksum: a placeholder now, the real one after the payload.
     unsigned char header[kHeaderBytes] = {};
     out.write(reinterpret_cast<const char*>(header), std::streamsize(kHeaderBytes));
@@ -228,11 +244,15 @@ void saveSolution(const Pass1Solution& s, const std::filesystem::path& file) {
     std::memcpy(header + 24, &sum, 8);
     out.seekp(0);
     out.write(reinterpret_cast<const char*>(header), std::streamsize(kHeaderBytes));
-    if (!out) throw SystemError(file.string() + ": writing the pass-1 solution failed");
+    if (!out) fail("writing the pass-1 solution failed (" + lastError() + ")");
+    // close() writes what the stream still buffers: only then is a full disk certain to show.
+    errno = 0;
+    out.close();
+    if (!out) fail("writing the pass-1 solution failed (" + lastError() + ")");
   }
   std::error_code error;
   std::filesystem::rename(temporary, file, error);
-  if (error) throw SystemError(file.string() + ": cannot move the pass-1 solution into place: " + error.message());
+  if (error) fail("cannot move the pass-1 solution into place: " + error.message());
 }
 
 std::vector<unsigned char> solutionFileAround(const unsigned char* payload, size_t bytes) {
