@@ -26,6 +26,17 @@ const char* __lsan_default_options() { return "print_suppressions=0"; }
 // observer it notified (oneTBB's observer_proxy.cpp); the next render's observer frees it, but
 // the last one is never freed before the process exits. Measured: one block per process,
 // whether test_path_tracer runs 1 test or all 24.
-const char* __lsan_default_suppressions() { return "leak:tbb::detail::r1::observe\n"; }
+//
+// OpenImageIO 2.4 (Debian 12), PNGInput::PngReadCallback: on a read past the end of a PNG
+// (a truncated file) it builds its error message with geterror(), a std::string, then calls
+// png_error, which longjmps out past that string's destructor: 31 bytes or so per truncated
+// PNG read. The fast unwinder stops inside OIIO (built without frame pointers), at geterror,
+// so that is the frame named: the string geterror returns is otherwise owned by its caller, so
+// no code of ours can leak it. Found by tests/fuzz/fuzz_image; input and test:
+// tests/image/data/truncated.png, ImageReadLimits.ATruncatedPngIsBadInput.
+const char* __lsan_default_suppressions() {
+  return "leak:tbb::detail::r1::observe\n"
+         "leak:OpenImageIO_v2_4::ImageInput::geterror\n";
+}
 
 }  // extern "C"

@@ -9,6 +9,8 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <set>
@@ -231,12 +233,66 @@ ImageLayer beautyFromPicture(const std::vector<float>& pixels, int channelCount,
   return beauty;
 }
 
+// The largest image readImage decodes: the renderer writes at most 65536 a side, and a few
+// dozen channels (beauty and AOV layers).
+constexpr int kMaxReadSide = 65536;
+constexpr int kMaxReadChannels = 1024;
+
+// OIIO's reader for an EXR or a PNG, told by the first bytes; InputError for anything else.
+// Reading only the formats twopass writes keeps OIIO from trying each of its readers (DICOM,
+// FITS, ...) on a file that is neither, as ImageInput::open does when the extension's fails.
+std::unique_ptr<OIIO::ImageInput> readerFor(const unsigned char* head, size_t size, const std::string& name) {
+  static const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01}, kPngMagic[4] = {0x89, 'P', 'N', 'G'};
+  const char* format = size >= 4 && std::memcmp(head, kExrMagic, 4) == 0   ? "openexr"
+                       : size >= 4 && std::memcmp(head, kPngMagic, 4) == 0 ? "png"
+                                                                          : nullptr;
+  if (!format) throw InputError("image '" + name + "' is neither an OpenEXR nor a PNG file");
+  std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::create(format);
+  if (!input) throw SystemError(std::string("OpenImageIO has no ") + format + " reader: " + OIIO::geterror());
+  return input;
+}
+
+// A PNG's chunks, walked by their length fields: none may claim more bytes than the file holds.
+// libpng allocates a chunk's declared length before reading it: a 710-byte file whose tEXt
+// chunk claimed 1.87 GB made `twopass compare` take 1.9 GB (found by tests/fuzz/fuzz_image;
+// tests/image/data/huge-chunk.png). `read(offset, out, n)` reads n bytes or returns false.
+void checkPngChunks(uint64_t size, const std::function<bool(uint64_t, unsigned char*, size_t)>& read,
+                    const std::string& name) {
+  for (uint64_t at = 8; at + 8 <= size;) {
+    unsigned char head[8];
+    if (!read(at, head, 8)) return;  // OIIO says what is wrong
+    const uint64_t length = uint64_t(head[0]) << 24 | uint64_t(head[1]) << 16 | uint64_t(head[2]) << 8 | head[3];
+    if (length > size - at - 8 || size - at - 8 - length < 4)  // the data, then a 4-byte CRC
+      throw InputError("image '" + name + "': the PNG chunk at byte " + std::to_string(at) + " claims " +
+                       std::to_string(length) + " bytes, more than the file holds (" + std::to_string(size) +
+                       " bytes)");
+    if (std::memcmp(head + 4, "IEND", 4) == 0) return;
+    at += 12 + length;
+  }
+}
+
 std::unique_ptr<OIIO::ImageInput> openForReading(const fs::path& path) {
   std::error_code error;
   if (!fs::exists(path, error)) throw InputError("image '" + path.string() + "' does not exist");
   if (fs::is_directory(path, error)) throw InputError("image '" + path.string() + "' is a directory");
-  std::unique_ptr<OIIO::ImageInput> input = OIIO::ImageInput::open(path.string());
-  if (!input) throw InputError("cannot read image '" + path.string() + "': " + OIIO::geterror());
+  unsigned char head[4] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  std::unique_ptr<OIIO::ImageInput> input = readerFor(head, size_t(in.gcount()), path.string());
+  if (std::string(input->format_name()) == "png") {
+    in.clear();
+    const uint64_t size = fs::file_size(path, error);
+    checkPngChunks(
+        error ? 0 : size,
+        [&](uint64_t offset, unsigned char* out, size_t n) {
+          in.seekg(std::streamoff(offset));
+          return bool(in.read(reinterpret_cast<char*>(out), std::streamsize(n)));
+        },
+        path.string());
+  }
+  OIIO::ImageSpec spec;
+  if (!input->open(path.string(), spec))
+    throw InputError("cannot read image '" + path.string() + "': " + input->geterror());
   return input;
 }
 
@@ -312,27 +368,63 @@ void writeImage(const RenderedImage& image, const fs::path& path, const DisplayS
   }
 }
 
-RenderedImage readImage(const fs::path& path) {
-  std::unique_ptr<OIIO::ImageInput> input = openForReading(path);
-  const OIIO::ImageSpec& spec = input->spec();
+namespace {
+
+// The pixels, layers and metadata of an opened image; `name` is the file named in messages.
+RenderedImage decodeImage(OIIO::ImageInput& input, const std::string& name) {
+  const OIIO::ImageSpec& spec = input.spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0)
-    throw InputError("image '" + path.string() + "': unsupported size or channel count");
+    throw InputError("image '" + name + "': unsupported size or channel count");
+  // A header may claim anything: refuse what would not fit before allocating for it.
+  const double floats = double(spec.width) * double(spec.height) * double(spec.nchannels);
+  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (spec.width > kMaxReadSide || spec.height > kMaxReadSide || spec.nchannels > kMaxReadChannels ||
+      floats * sizeof(float) > 0.5 * physical)
+    throw InputError("image '" + name + "': " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+                     " pixels of " + std::to_string(spec.nchannels) + " channels is more than this reader takes (" +
+                     std::to_string(kMaxReadSide) + " a side, " + std::to_string(kMaxReadChannels) +
+                     " channels, half the machine's memory)");
 
   const std::size_t pixelCount = std::size_t(spec.width) * std::size_t(spec.height);
   std::vector<float> pixels(pixelCount * std::size_t(spec.nchannels));
-  if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
-    throw InputError("cannot read the pixels of image '" + path.string() + "': " + input->geterror());
+  if (!input.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
+    throw InputError("cannot read the pixels of image '" + name + "': " + input.geterror());
 
   RenderedImage image;
   image.width = spec.width;
   image.height = spec.height;
-  if (std::string(input->format_name()) == "openexr")
+  if (std::string(input.format_name()) == "openexr")
     image.layers = layersFromChannels(spec.channelnames, pixels, pixelCount);
   else
     image.layers.push_back(beautyFromPicture(pixels, spec.nchannels, pixelCount));
   image.metadata = metadataOf(spec);
-  input->close();
+  input.close();
   return image;
+}
+
+}  // namespace
+
+RenderedImage readImage(const fs::path& path) {
+  std::unique_ptr<OIIO::ImageInput> input = openForReading(path);
+  return decodeImage(*input, path.string());
+}
+
+RenderedImage readImageFromMemory(const unsigned char* bytes, size_t size, const std::string& name) {
+  OIIO::Filesystem::IOMemReader memory(bytes, size);
+  std::unique_ptr<OIIO::ImageInput> input = readerFor(bytes, size, name);
+  if (std::string(input->format_name()) == "png")
+    checkPngChunks(
+        size,
+        [&](uint64_t offset, unsigned char* out, size_t n) {
+          if (offset + n > size) return false;
+          std::memcpy(out, bytes + offset, n);
+          return true;
+        },
+        name);
+  OIIO::ImageSpec spec;
+  if (!input->supports("ioproxy") || !input->set_ioproxy(&memory) || !input->open(name, spec))
+    throw InputError("cannot read image '" + name + "': " + input->geterror());
+  return decodeImage(*input, name);
 }
 
 std::vector<std::pair<std::string, std::string>> readImageMetadata(const fs::path& path) {

@@ -2,7 +2,9 @@
 // PNG (8-bit through an OpenColorIO view, see display_transform.h).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <string>
 
 #include "image/display_transform.h"
 #include "image/rendered_image.h"
@@ -34,11 +36,14 @@ size_t removeTemporarySiblings(const std::filesystem::path& path);
 // bare channel c -> layer c with channel c; "a.b.c" -> layer "a.b", channel "c"); the beauty
 // layer comes first, the others in the file's channel order (EXR stores channels sorted, so
 // the order of layers, and of channels within a layer, follows OpenEXR's ordering rather than
-// the writer's). Other formats (PNG, ...): the beauty only, values as stored scaled to [0, 1]
+// the writer's). PNG: the beauty only, values as stored scaled to [0, 1]
 // (no inverse of a view transform: tone mapping is not invertible); grey becomes R = G = B.
 // Metadata: every string attribute "twopass:<key>", in the file's order. InputError for a
-// missing or unreadable file.
+// missing or unreadable file, one that is neither OpenEXR nor PNG (by its first bytes), or a
+// header claiming more than 65536 a side, 1024 channels or half the machine's memory.
 RenderedImage readImage(const std::filesystem::path& path);
+// The same from bytes in memory (the fuzzer's entry); `name` is for messages.
+RenderedImage readImageFromMemory(const unsigned char* bytes, size_t size, const std::string& name);
 
 // The metadata alone (as readImage returns it), from the file's header without decoding the
 // pixels. InputError for a missing or unreadable file.
