@@ -57,7 +57,8 @@ TEST(CliInfo, ListsEachMedium) {
            "      albedo (1, 1, 1), mean free path (10, 10, 10) m",
            "      optical depth (0.1732, 0.1732, 0.1732) across 1.73205 m (the diagonal of the scene's bounding box)",
        })
-    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+    // Whole lines: "g 0.5" alone would also pass "g 0.55".
+    EXPECT_NE(r.out.find(std::string(1, '\n').append(line).append(1, '\n')), std::string::npos) << line << "\n" << r.out;
 }
 
 TEST(CliInfo, OpenVolumeIsBadInput) {

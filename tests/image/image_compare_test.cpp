@@ -104,10 +104,11 @@ TEST(ImageCompare, NonFiniteNumbersBecomeJsonNull) {
 
 TEST(ImageCompare, TextNamesEachMetric) {
   const std::string text = comparisonToText(compareImages(handImage(), handReference()));
-  EXPECT_NE(text.find("RMSE:                0.295363"), std::string::npos) << text;
-  EXPECT_NE(text.find("relative MSE:        0.161006"), std::string::npos) << text;
-  EXPECT_NE(text.find("mean relative bias:  +10.71%"), std::string::npos) << text;
-  EXPECT_NE(text.find("(0, 1)"), std::string::npos) << text;
+  // Each up to the end of its number: "0.295363" alone would also pass 0.2953631.
+  EXPECT_NE(text.find("\nRMSE:                0.295363\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nrelative MSE:        0.161006   (epsilon 0.01)\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nmean relative bias:  +10.71%\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nworst pixel:         (0, 1) value "), std::string::npos) << text;
 }
 
 }  // namespace

@@ -38,6 +38,13 @@ class Pass1SolutionFile : public ::testing::Test {
     scene_ = new RenderScene(pass1test::cornellBox(true));
     Pass1Settings settings;
     settings.particles = 150'000;
+    // Values other than the defaults, so that a setting the file dropped would read back wrong
+    // (the timed ones do not act under a particle budget).
+    settings.seed = 42;
+    settings.timedParticlesPerIteration = 12'345;
+    settings.timedIterationsCoverPatches = false;
+    settings.incrementalTimeBudgetSeconds = 7.5;
+    settings.incrementalParticleShare = 0.7;
     solution_ = new Pass1Solution(solvePass1(*scene_, settings));
     saveSolution(*solution_, temporaryFile("good"));
   }
@@ -63,8 +70,28 @@ TEST_F(Pass1SolutionFile, RoundTripKeepsEveryBit) {
     EXPECT_EQ(loaded.links.all()[i].source, s.links.all()[i].source);
     EXPECT_EQ(loaded.links.all()[i].hits, s.links.all()[i].hits);
   }
-  EXPECT_EQ(loaded.settings.particles, s.settings.particles);
+  const Pass1Settings &a = loaded.settings, &b = s.settings;
+  EXPECT_EQ(a.particles, b.particles);
+  EXPECT_EQ(a.timeBudgetSeconds, b.timeBudgetSeconds);
+  EXPECT_EQ(a.incrementalTimeBudgetSeconds, 7.5);
+  EXPECT_EQ(a.convergence, b.convergence);
+  EXPECT_EQ(a.eps, b.eps);
+  EXPECT_EQ(a.minAreaFraction, b.minAreaFraction);
+  EXPECT_EQ(a.seed, 42u);
+  EXPECT_EQ(a.particlesPerIteration, b.particlesPerIteration);
+  EXPECT_EQ(a.incrementalParticleShare, 0.7);
+  EXPECT_EQ(a.timedParticlesPerIteration, 12'345u);
+  EXPECT_FALSE(a.timedIterationsCoverPatches);
+  EXPECT_EQ(a.incrementalUnshotFraction, b.incrementalUnshotFraction);
+  EXPECT_EQ(a.maxIterations, b.maxIterations);
+  EXPECT_EQ(a.maxSpecularDepth, b.maxSpecularDepth);
+  EXPECT_EQ(a.useClusters, b.useClusters);
+  EXPECT_EQ(a.maxLinksPerElement, b.maxLinksPerElement);
   EXPECT_EQ(loaded.statistics.particles, s.statistics.particles);
+  EXPECT_EQ(loaded.statistics.iterations, s.statistics.iterations);
+  EXPECT_EQ(loaded.statistics.unshotFraction, s.statistics.unshotFraction);
+  EXPECT_EQ(loaded.statistics.unshotDecay, s.statistics.unshotDecay);
+  EXPECT_EQ(loaded.statistics.incrementalIterationsLeft, s.statistics.incrementalIterationsLeft);
   // Queries agree: leaf and value at a few points of every triangle.
   for (uint32_t t = 0; t < scene_->triangleCount(); ++t)
     for (auto [b1, b2] : {std::pair{0.2f, 0.3f}, {0.6f, 0.1f}, {0.05f, 0.9f}}) {
@@ -78,7 +105,26 @@ TEST_F(Pass1SolutionFile, RejectsAnotherScene) {
   SceneDescription other = pass1test::cornellBox(true);
   other.materials[0].baseColor.x = 0.5f;  // one albedo differs
   const RenderScene otherScene(std::move(other));
-  EXPECT_THROW(loadSolution(temporaryFile("good"), otherScene), InputError);
+  // The message, not only the type: a truncated read would throw InputError too.
+  const auto refusal = [](const RenderScene& scene) -> std::string {
+    try {
+      loadSolution(temporaryFile("good"), scene);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  EXPECT_NE(refusal(otherScene).find("was computed for another scene"), std::string::npos) << refusal(otherScene);
+  // Shading normals only (mirrors and glass reflect about them): another scene too.
+  SceneDescription normals = pass1test::cornellBox(true);
+  normals.geometry.normals.assign(normals.geometry.positions.size(), Vec3(0, 1, 0));
+  normals.geometry.normals[0] = normalize(Vec3(0.01f, 1, 0));
+  const RenderScene normalScene(std::move(normals));
+  SceneDescription same = pass1test::cornellBox(true);
+  same.geometry.normals.assign(same.geometry.positions.size(), Vec3(0, 1, 0));
+  const RenderScene sameNormals(std::move(same));
+  EXPECT_NE(hashSceneForPass1(normalScene), hashSceneForPass1(sameNormals));
+  EXPECT_NE(refusal(normalScene).find("was computed for another scene"), std::string::npos) << refusal(normalScene);
 }
 
 TEST_F(Pass1SolutionFile, RejectsTruncatedCorruptAndOtherVersions) {
