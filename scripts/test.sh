@@ -4,7 +4,9 @@
 #   scripts/test.sh [--sanitize] [CTEST ARGS...]
 # --sanitize: then the same suite again, built with AddressSanitizer
 # (leaks included) and UndefinedBehaviorSanitizer in build-sanitize/; any finding fails its
-# test. The remaining arguments go to both ctest runs (e.g. -R Cli).
+# test; then a 15-second smoke of each libFuzzer harness from its committed corpus
+# (scripts/fuzz.sh --smoke: clang, build-fuzz/). The remaining arguments go to both ctest
+# runs (e.g. -R Cli); with any, the fuzzing smoke is left out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
@@ -22,5 +24,6 @@ if ((sanitize)); then
     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
   cmake --build build-sanitize -j "$(nproc)"
   (cd build-sanitize && ctest --output-on-failure -j "$(nproc)" "$@") || status=$?
+  if (($# == 0)); then scripts/fuzz.sh --smoke || status=$?; fi
 fi
 exit "$status"

@@ -115,6 +115,15 @@ TEST(ImageReadLimits, APngChunkLongerThanTheFileIsRefusedBeforeLibpngAllocatesIt
   EXPECT_NE(fromMemory.find("image 'huge-chunk.png': " + expected), std::string::npos) << fromMemory;
 }
 
+// Found by tests/fuzz/fuzz_image (out of memory, 2 GB resident after some 300 mutated EXRs
+// in one process; this one alone peaks at 137 MB in `twopass compare`): an EXR header cut off
+// inside a corrupt channel list. Bad input.
+TEST(ImageReadLimits, TheCorruptExrTheFuzzerStoppedAtIsBadInput) {
+  const auto file =
+      std::filesystem::path(TWOPASS_SOURCE_DIR) / "tests" / "image" / "data" / "fuzz-oom-corrupt-chlist.exr";
+  EXPECT_NE(refusal([&] { readImage(file); }).find("cannot read image '" + file.string() + "'"), std::string::npos);
+}
+
 TEST(ImageReadLimits, OnlyOpenExrAndPngAreRead) {
   const std::vector<unsigned char> tiff = {'I', 'I', 42, 0, 8, 0, 0, 0, 0, 0};
   EXPECT_NE(refusal([&] { readImageFromMemory(tiff.data(), tiff.size(), "a.tif"); })
