@@ -463,6 +463,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   }
   stats.unshotDecay = plan.decay();  // and, unfinished, what finishing would take:
   if (phase == Phase::Incremental) plan.report(stats, stats.unshotFraction, reflectedSoFar / stats.emittedPower);
+  // Unfinished: what is still to shoot, so that pass 2 can make up the light it would give.
+  if (phase == Phase::Incremental) sol_.unshotRadiosity = unshot_;
   stats.seconds = elapsed();
   sol_.prepareQueries();
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include "core/rng.h"
 #include "scene/render_scene.h"
@@ -41,6 +42,30 @@ Rgb Pass1Solution::emittedRadiosityOf(ElementId element) const {
 
 Rgb Pass1Solution::reflectedRadiosityOf(ElementId element) const {
   return max(radiosityOf(element) - emittedRadiosityOf(element), Rgb(0.0f));
+}
+
+Rgb Pass1Solution::unshotRadiosityOf(ElementId element) const {
+  return element.valid() && element.kind() == ElementKind::Surface && element.index() < unshotRadiosity.size()
+             ? unshotRadiosity[element.index()]
+             : Rgb(0.0f);
+}
+
+double Pass1Solution::missingLightRatio() const {
+  if (unshotRadiosity.empty()) return 0.0;
+  double unshot = 0, unshotReflected = 0, reflected = 0;
+  for (uint32_t i = 0; i < hierarchy.elements().size(); ++i) {
+    const SurfaceElement& e = hierarchy.elements()[i];
+    if (!e.isLeaf()) continue;
+    const ElementId id = ElementId::make(ElementKind::Surface, i);
+    const double u = double(e.area) * luminance(unshotRadiosity[i]);
+    unshot += u;
+    unshotReflected += u * luminance(hierarchy.patches()[e.patch].albedo);
+    reflected += double(e.area) * luminance(reflectedRadiosityOf(id));
+  }
+  if (!(unshot > 0)) return 0.0;
+  if (!(reflected > 0)) return std::numeric_limits<double>::infinity();  // nothing shot yet
+  const double decay = std::min(unshotReflected / unshot, kMaxMissingDecay);
+  return unshot * decay / (1.0 - decay) / reflected;
 }
 
 Rgb Pass1Solution::irradianceOf(ElementId element) const {
@@ -182,6 +207,7 @@ uint64_t hashSolution(const Pass1Solution& solution) {
   auto add = [&](const void* data, size_t bytes) { hashBytes(h, data, bytes); };
   add(solution.radiosity.data(), solution.radiosity.size() * sizeof(Rgb));
   add(solution.irradiance.data(), solution.irradiance.size() * sizeof(Rgb));
+  add(solution.unshotRadiosity.data(), solution.unshotRadiosity.size() * sizeof(Rgb));
   for (const Link& link : solution.links.all()) {  // field by field: a Link has padding
     const uint32_t ends[4] = {link.receiver.bits, link.source.bits, link.hits, link.flags};
     add(ends, sizeof ends);

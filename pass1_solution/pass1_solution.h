@@ -80,6 +80,11 @@ class Pass1Solution {
   std::vector<Rgb> radiosity;   // B including emission, W/m^2
   std::vector<Rgb> irradiance;  // incident irradiance H, W/m^2 (B = E + rho H at leaves)
   LinkStore links;
+  // Per surface element, only when pass 1 stopped in its incremental phase (a short budget):
+  // the reflected radiosity its last step deposited, not yet shot. The light that would
+  // still come of it is missing from `radiosity`; final's gather makes it up (the unshot
+  // continuation, pass2_gather/gather_tracer.h). Empty when the incremental phase finished.
+  std::vector<Rgb> unshotRadiosity;
 
   // The leaf holding the light leaving `triangle` at barycentrics (b1, b2) on the given
   // side; invalid when the surface is specular (no elements) or that side was never lit.
@@ -88,6 +93,12 @@ class Pass1Solution {
   Rgb reflectedRadiosityOf(ElementId element) const;  // excluding emission
   Rgb irradianceOf(ElementId element) const;
   Rgb emittedRadiosityOf(ElementId element) const;   // pi L_e of the element's side
+  Rgb unshotRadiosityOf(ElementId element) const;    // 0 for a finished pass 1
+  // The reflected power still missing over the reflected power held, estimated from the
+  // unshot power U and the albedo d it meets (area- and power-weighted over the leaves):
+  // U d / (1 - d) / reflected, d at most kMaxMissingDecay. 0 for a finished pass 1.
+  double missingLightRatio() const;
+  static constexpr double kMaxMissingDecay = 0.95;
 
   // Smooth (Gouraud-style) value at a surface point: interpolation of the leaf's corner
   // values (linear on triangles, bilinear on quads). Corners are welded over a smooth surface

@@ -188,6 +188,8 @@ void writePayload(Writer& w, const Pass1Solution& s) {
   for (const Link& l : s.links.all()) {
     w.put(l.receiver.bits), w.put(l.source.bits), w.put(l.power), w.put(l.hits), w.put(l.flags);
   }
+  w.put(uint64_t(s.unshotRadiosity.size()));
+  for (const Rgb& u : s.unshotRadiosity) w.put(u);
 }
 
 }  // namespace
@@ -340,6 +342,9 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
       if (!valid) r.fail("is corrupt (link element out of range)");
     }
   }
+  s.unshotRadiosity.resize(r.count(12));
+  if (!s.unshotRadiosity.empty() && s.unshotRadiosity.size() != elements.size()) r.fail("is corrupt (unshot radiosity)");
+  for (Rgb& u : s.unshotRadiosity) u = r.vec3();
   if (!r.atEnd()) r.fail("is corrupt (trailing bytes)");
   h.rebuildTriangleMaps(scene);
   h.rebuildClusterMembership();

@@ -21,7 +21,9 @@ class RenderScene;
 // 2: links may carry kLinkCaustic (a version-1 file has no links for that light).
 // 3: kLinkCaustic also covers light that curved glass bent (SpecularChain::undeviated); pass 2
 //    would count that light twice from a version-2 file.
-inline constexpr uint32_t kSolutionFileVersion = 3;
+// 4: the unshot radiosity of a pass 1 that stopped in its incremental phase (pass 2 would
+//    miss the light still to come of it from a version-3 file).
+inline constexpr uint32_t kSolutionFileVersion = 4;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);

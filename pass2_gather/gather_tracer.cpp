@@ -1,5 +1,6 @@
 #include "pass2_gather/gather_tracer.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "materials/bsdf.h"
@@ -12,7 +13,10 @@ GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights,
                            const PinholeCamera& camera, const Pass2Settings& settings)
     : scene_(scene), lights_(lights), mixture_(mixture), solution_(mixture.solution()), camera_(camera),
       settings_(settings), mirrorLight_(scene, lights, mixture), glassLight_(scene, lights),
-      glassLightOn_(settings.glassLight && glassLight_.enabled()) {}
+      glassLightOn_(settings.glassLight && glassLight_.enabled()),
+      unshotContinuation_(settings.mode == GatherMode::Final
+                              ? float(std::min(1.0, kUnshotGain * solution_.missingLightRatio()))
+                              : 0.0f) {}
 
 namespace {
 
@@ -134,6 +138,39 @@ Rgb GatherTracer::lightThroughGlass(const Bsdf& bsdf, Vec3 wo, Vec3 origin, cons
   return bsdf.evaluate(wo, light.direction) * through.radiance * (powerHeuristic(pdf, gather) / pdf);
 }
 
+Rgb GatherTracer::unshotLight(const SurfacePoint& start, Vec3 startWo, Rgb throughput, PixelSampler& sampler,
+                              uint32_t* rays) const {
+  Rgb light(0.0f), weight(1.0f);
+  float radianceScale = 1.0f;
+  SurfacePoint point = start;
+  Vec3 wo = startWo;
+  for (int bounce = 0; bounce < settings_.maxDepth; ++bounce) {
+    const Material& material = scene_.description().materials[point.material];
+    const Bsdf bsdf(material.kind, scene_.baseColor(point), material.ior, point.shadingNormal, point.geometricNormal);
+    const float uLobe = sampler.nextUnstratified1D();
+    const Vec2 uDirection{sampler.nextUnstratified1D(), sampler.nextUnstratified1D()};
+    const std::optional<BsdfSample> s = bsdf.sample(wo, uLobe, uDirection, TransportMode::Radiance);
+    if (!s) break;
+    weight *= s->weight;
+    radianceScale *= s->radianceScale;
+    const Ray ray{scene_.spawnRayOrigin(point, s->direction), s->direction};
+    ++*rays;
+    const std::optional<Hit> hit = scene_.intersect(ray);
+    if (!hit) break;
+    point = scene_.surfacePoint(ray, *hit);
+    wo = -normalize(ray.direction);
+    if (scene_.description().materials[point.material].kind == MaterialKind::Diffuse) {
+      const ElementId leaf = mixture_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
+      light += weight * solution_.unshotRadiosityOf(leaf) * kInvPi;
+    }
+    const float survival = throughputSurvival(throughput * weight, radianceScale);
+    if (!(sampler.nextUnstratified1D() < survival)) break;
+    weight /= survival;
+    if (isBlack(weight)) break;
+  }
+  return light;
+}
+
 GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
@@ -227,6 +264,8 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       if (!isShortRay(leaf, distanceSinceDiffuse)) {
         // Emission was counted above (MIS with NEE); the element's reflected light is the rest.
         addLight(throughput * firstPassRadianceAt(leaf, leafSt), false);
+        if (unshotContinuation_ > 0.0f && sampler.nextUnstratified1D() < unshotContinuation_)
+          addLight(throughput * unshotLight(point, wo, throughput, sampler, &out.rays) / unshotContinuation_, false);
         break;
       }
     }

@@ -55,6 +55,10 @@ class GatherTracer {
   // Measured: bench/SPEED_ACCURACY.md, "GatherTracer::kRouletteWindow".
   static constexpr float kRouletteWindow = 1.0f;
   static constexpr float kMinimumSurvival = 0.1f;
+  // Where pass 1 misses a share m of the light, reads continue into the unshot light with
+  // probability min(1, kUnshotGain m): rarely enough to cost little near convergence, often
+  // enough that the weight 1 / probability adds little noise (about m / kUnshotGain).
+  static constexpr double kUnshotGain = 4.0;
 
   // All references must outlive the tracer; it is stateless and safe to share.
   GatherTracer(const RenderScene& scene, const LightSampler& lights, const GatherMixture& mixture,
@@ -78,6 +82,13 @@ class GatherTracer {
   // point, through any mirrors) is short, so that the path goes on instead of reading the
   // element (Pass2Settings::shortRayFactor); the roulette after the gather asks the same.
   bool isShortRay(ElementId leaf, float distance) const;
+  // Final mode, pass 1 unfinished (Pass1Solution::unshotRadiosity): the radiance that the
+  // light still to be shot would add at `point` towards wo, the missing part of what a read
+  // of pass 1 there returns. M(y) = rho / pi * integral of (U(z) / pi + M(z)) cos: one
+  // BSDF-sampled path whose diffuse vertices read pass 1's unshot radiosity U, through mirrors
+  // and glass, with roulette by `throughput` (the path's up to `point`). No light sampling:
+  // direct light and the light already shot are in pass 1's radiosity.
+  Rgb unshotLight(const SurfacePoint& point, Vec3 wo, Rgb throughput, PixelSampler& sampler, uint32_t* rays) const;
   // Whether a targetAt result is an element of a diffuse patch (mirror / glass targets are not).
   bool onDiffusePatch(ElementId target) const { return mixture_.onDiffusePatch(target); }
   // Next-event estimation through one of `mirrors` (mirror_light.h), MIS-weighted against
@@ -117,6 +128,10 @@ class GatherTracer {
   MirrorLight mirrorLight_;
   GlassLight glassLight_;
   bool glassLightOn_;  // the option, and the scene has what the technique needs
+  // Final mode: the probability with which a read of pass 1 adds its unshotLight (weighted by
+  // its inverse): kUnshotGain times the share of light pass 1 still misses, at most 1; 0 for
+  // a finished pass 1, whose images do not change.
+  float unshotContinuation_ = 0;
 };
 
 }  // namespace twopass

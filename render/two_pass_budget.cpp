@@ -49,7 +49,9 @@ std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupt
                                      : "by its time budget";
   message << "pass 1 stopped " << limit << " after " << s.iterations << " iterations with " << 100 * s.unshotFraction
           << "% of the emitted power not yet distributed (the incremental phase goes on to "
-          << 100 * used.incrementalUnshotFraction << "%): the first pass lacks that light and 'final' comes out darker";
+          << 100 * used.incrementalUnshotFraction
+          << "%): the first-pass image lacks that light, and 'final' traces on from what is unshot to make it up, "
+             "at a cost in time and noise";
   if (s.incrementalIterationsLeft == 0) return message.str();  // a loaded solution: no plan
   // What would finish it: the steps follow from the albedo, not the budget (incremental_plan.h).
   message << ". Each incremental step leaves about " << s.unshotDecay
