@@ -22,7 +22,8 @@ class RenderScene;
 // 3: kLinkCaustic also covers light that curved glass bent (SpecularChain::undeviated); pass 2
 //    would count that light twice from a version-2 file.
 // 4: the scene hash covers normals, samplers and media; every setting and the incremental
-//    plan's statistics are stored (issue 26).
+//    plan's statistics are stored (issue 26); the unshot radiosity of a pass 1 that stopped in
+//    its incremental phase (pass 2 would miss the light still to come of it).
 inline constexpr uint32_t kSolutionFileVersion = 4;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
