@@ -5,16 +5,21 @@
 //      rays/s on the same geometry, elements, leaves, links and bytes;
 //   2. Cornell box, growing particle count;
 //   3. Cornell box with every triangle tessellated into n x n, fixed particles.
-// Run: build/bench_pass1 [--quick] [--kitchen PATH]
+//   4. (--threads-table only) the real country kitchen at 1 and 2 threads: where pass 1's
+//      time goes, phase by phase, and the speedup.
+// Run: build/bench_pass1 [--quick] [--kitchen PATH] [--threads-table PARTICLES...]
 //   --quick: smaller particle counts (a smoke run, not the README numbers).
+//   --threads-table: only table 4, at each particle count given (e.g. 1000000 4000000).
 #include <embree3/rtcore.h>
 #include <sys/resource.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -162,6 +167,38 @@ Measurement runPass1(const SceneDescription& description, uint64_t particles) {
   return m;
 }
 
+// Table 4's row: one solve at `threads` threads, its phases (Pass1Statistics) in seconds.
+void printPhaseRow(const RenderScene& scene, uint64_t particles, int threads) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  Pass1Settings settings;
+  settings.particles = particles;
+  const Pass1Solution solution = solvePass1(scene, settings);
+  const Pass1Statistics& s = solution.statistics;
+  for (const bool cpu : {false, true}) {
+    const Pass1PhaseSeconds& t = cpu ? s.cpuSeconds : s.wallSeconds;
+    const double total = cpu ? t.setup + t.tracing + t.sources + t.records + t.links + t.pushPull + t.finish : s.seconds;
+    std::printf("| %.2fM | %d | %s | %u | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %zu | %zu |\n",
+                double(particles) / 1e6, threads, cpu ? "CPU" : "wall", s.iterations, t.setup, t.tracing, t.sources,
+                t.records, t.links, t.pushPull, total, solution.hierarchy.elements().size(), solution.links.size());
+  }
+  std::fflush(stdout);
+}
+
+int threadsTable(const std::filesystem::path& kitchen, const std::vector<uint64_t>& counts) {
+  if (!std::filesystem::exists(kitchen)) {
+    std::printf("country kitchen skipped: %s not found\n", kitchen.c_str());
+    return 0;
+  }
+  const RenderScene scene{loadGltfScene(kitchen)};
+  std::printf("## Country kitchen, 1 and 2 threads (seconds)\n\n");
+  std::printf("| particles | threads | time | iterations | before first particle | tracing | shooting tables | "
+              "records | links | push-pull | pass 1 | elements | links |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (uint64_t particles : counts)
+    for (int threads : {1, 2}) printPhaseRow(scene, particles, threads);
+  return 0;
+}
+
 std::string mega(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.2fM", v / 1e6);
@@ -189,13 +226,24 @@ void printHeader() {
 
 int main(int argc, char** argv) {
   using namespace twopass;
-  bool quick = false;
+  bool quick = false, threadsOnly = false;
+  std::vector<uint64_t> threadCounts;
   std::filesystem::path kitchen = "/work/shared/scenes/country-kitchen/kitchen.glb";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--kitchen") == 0 && i + 1 < argc) kitchen = argv[++i];
+    else if (std::strcmp(argv[i], "--threads-table") == 0) threadsOnly = true;
+    else if (threadsOnly && std::strtoull(argv[i], nullptr, 10) > 0) threadCounts.push_back(std::strtoull(argv[i], nullptr, 10));
     else {
-      std::fprintf(stderr, "usage: bench_pass1 [--quick] [--kitchen PATH]\n");
+      std::fprintf(stderr, "usage: bench_pass1 [--quick] [--kitchen PATH] [--threads-table PARTICLES...]\n");
+      return 1;
+    }
+  }
+  if (threadsOnly) {
+    try {
+      return threadsTable(kitchen, threadCounts.empty() ? std::vector<uint64_t>{1'000'000} : threadCounts);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_pass1: %s\n", e.what());
       return 1;
     }
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 
 #include "core/error.h"
@@ -22,6 +23,12 @@ namespace twopass {
 namespace {
 
 enum class Phase { Incremental, Regular };
+
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 // Everything one solve keeps between iterations, besides the solution itself.
 class Solver {
@@ -315,6 +322,15 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                  const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double wallMark = 0, cpuMark = processCpuSeconds();
+  Pass1Statistics& stats = sol_.statistics;
+  // Phase times: the wall clock and the process's CPU time since the last mark.
+  auto phaseTime = [&](double Pass1PhaseSeconds::*phase) {
+    const double wall = elapsed(), cpu = processCpuSeconds();
+    stats.wallSeconds.*phase += wall - wallMark;
+    stats.cpuSeconds.*phase += cpu - cpuMark;
+    wallMark = wall, cpuMark = cpu;
+  };
   if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
     throw InputError("pass 1: eps must be > 0 and the minimum area fraction >= 0");
   Pass1Settings& used = sol_.settings;
@@ -344,7 +360,6 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   activity_.reset(h.patches().size());
   rescanActivity();
 
-  Pass1Statistics& stats = sol_.statistics;
   double emittedLuminance = 0;
   for (uint32_t e = 0; e < h.elements().size(); ++e) {
     stats.emittedPower += double(h.elements()[e].area) * sumComponents(unshot_[e]);
@@ -406,6 +421,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.occluderAnchors = &occluderAnchors_;
     ctx.planarMirrors = &planarMirrors_;
 
+    phaseTime(iteration == 0 ? &Pass1PhaseSeconds::setup : &Pass1PhaseSeconds::sources);
     records.assign(count, ParticleRecord{});
     constexpr uint64_t kChunk = 1024;
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, (count + kChunk - 1) / kChunk),
@@ -414,17 +430,21 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                           for (uint64_t j = c * kChunk; j < std::min(count, (c + 1) * kChunk); ++j)
                             records[j] = traceParticle(ctx, j);
                       });
+    phaseTime(&Pass1PhaseSeconds::tracing);
     escaped_ = absorbedSpecular_ = 0;
     deposits.clear();
     deposits.reserve(count);
     applyRecords(records, deposits);
+    phaseTime(&Pass1PhaseSeconds::records);
     const double newWeight = double(count);
     const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
     const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
     sol_.links.merge(deposits, keepLinks, newLinks, used.maxLinksPerElement,
                      [this](ElementId id) { return sol_.parentOf(id); });
+    phaseTime(&Pass1PhaseSeconds::links);
     pushPull(phase, phase == Phase::Regular ? regularWeight : 0.0, newWeight);
     splitAtDiscontinuities();
+    phaseTime(&Pass1PhaseSeconds::pushPull);
 
     stats.particles += count;
     ++stats.iterations;
@@ -463,8 +483,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   }
   stats.unshotDecay = plan.decay();  // and, unfinished, what finishing would take:
   if (phase == Phase::Incremental) plan.report(stats, stats.unshotFraction, reflectedSoFar / stats.emittedPower);
-  stats.seconds = elapsed();
   sol_.prepareQueries();
+  phaseTime(&Pass1PhaseSeconds::finish);
+  stats.seconds = elapsed();
 }
 
 }  // namespace

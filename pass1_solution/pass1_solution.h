@@ -16,6 +16,14 @@ namespace twopass {
 
 class RenderScene;
 
+// Pass 1's phases: before the first particle (hierarchy, leak guards, tables); tracing
+// particles; each iteration's bookkeeping: from the end of the last one to the first particle
+// (shooting table, phase change, progress), records applied, links merged and capped,
+// push-pull and splits; after the last iteration (the sampling tables).
+struct Pass1PhaseSeconds {
+  double setup = 0, tracing = 0, sources = 0, records = 0, links = 0, pushPull = 0, finish = 0;
+};
+
 struct Pass1Statistics {
   uint32_t iterations = 0;
   uint32_t incrementalIterations = 0;
@@ -42,6 +50,8 @@ struct Pass1Statistics {
   uint32_t incrementalIterationsLeft = 0;
   uint64_t incrementalParticlesLeft = 0;
   uint64_t incrementalMinimumParticles = 0;
+  // Where the time went, wall clock and the process's CPU time (not kept in the solution file).
+  Pass1PhaseSeconds wallSeconds, cpuSeconds;
 };
 
 // Corner values for smooth shading, per leaf (3 or 4 slots from offset[leaf]): reflected
