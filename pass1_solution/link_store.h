@@ -44,7 +44,8 @@ class LinkStore {
   // Merges one iteration's deposits. Existing powers are scaled by keepWeight and the new
   // deposits by newWeight (incremental steps: 1 and 1; regular steps: the running average
   // W / (W + N) and N / (W + N)). Deposits must be in a deterministic order; the result
-  // does not depend on how they were produced.
+  // does not depend on how they were produced, nor on the thread count (receivers are merged
+  // and capped in parallel, each on its own).
   // `parentOf` lifts a source to its parent (invalid ElementId when it has none); used to
   // keep at most maxPerReceiver links at each receiver by merging the weakest upwards.
   void merge(std::vector<LinkDeposit>& deposits, float keepWeight, float newWeight, uint32_t maxPerReceiver,
@@ -59,8 +60,9 @@ class LinkStore {
   uint64_t mergedIntoParents() const { return mergedIntoParents_; }
 
  private:
-  void enforceCap(std::vector<Link>& group, uint32_t maxPerReceiver,
-                  const std::function<ElementId(ElementId)>& parentOf);
+  // Returns how many links it lifted. Static: called for many receivers at once.
+  static uint64_t enforceCap(std::vector<Link>& group, uint32_t maxPerReceiver,
+                             const std::function<ElementId(ElementId)>& parentOf);
 
   std::vector<Link> links_;
   uint64_t mergedIntoParents_ = 0;
