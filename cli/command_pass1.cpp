@@ -36,7 +36,8 @@ int runPassOne(const PassOneCommandOptions& options, CancelToken& cancel) {
   const auto threadLimit = limitThreads(options.threads);
   const RenderScene scene(loadSceneWithWarnings(options.scene, options.allowExternalFiles));
   RenderRequest request;
-  request.pass1 = {options.pass1.particles, options.pass1.eps, options.pass1.minAreaFraction};
+  request.pass1 = {options.pass1.particles, options.pass1.eps, options.pass1.minAreaFraction,
+                   options.pass1.memoryLimitBytes};
   request.timeBudgetSeconds = options.timeBudgetSeconds;
   request.seed = options.seed;
   Pass1Observer observer(options.quiet);

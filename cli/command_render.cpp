@@ -58,7 +58,8 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   request.seed = options.seed;
   request.maxDepth = options.maxDepth;
   request.smoothShading = options.smoothShading;
-  request.pass1 = {options.pass1.particles, options.pass1.eps, options.pass1.minAreaFraction};
+  request.pass1 = {options.pass1.particles, options.pass1.eps, options.pass1.minAreaFraction,
+                   options.pass1.memoryLimitBytes};
   request.pass1File = options.pass1File;
   request.pass1TimeShare = options.pass1TimeShare;
   request.previewEvery = options.previewEvery;

@@ -13,6 +13,7 @@
 #include "cli/render_frames.h"
 #include "core/error.h"
 #include "firstpass_image/firstpass_image.h"
+#include "pass1_hmcr/memory_budget.h"
 #include "pass1_solution/pass1_settings.h"
 #include "pass2_gather/pass2_settings.h"
 #include "path_tracer/path_tracer_settings.h"
@@ -93,6 +94,25 @@ double parseReal(const RealRange& range, bool single, const std::string& flag, c
                      shown(range.maximum) + ", got '" + text + "'");
   }
   return value;
+}
+
+// "512M", "2G", "1.5G", "300000000": bytes, or K, M, G, T (powers of 1024, "KiB"... too),
+// from 1 MiB to 1 PiB.
+uint64_t parseMemorySize(const std::string& flag, const std::string& text) {
+  double value = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, error] = std::from_chars(text.data(), end, value);
+  std::string unit(ptr, end);
+  if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
+  if (unit.size() == 2 && unit[1] == 'i') unit.pop_back();
+  const std::string units = "KMGT";
+  const size_t power = unit.empty() ? 0 : unit.size() == 1 ? units.find(char(std::toupper(unit[0]))) + 1 : 0;
+  const double bytes = value * std::pow(1024.0, double(power));
+  if (error != std::errc() || ptr == text.data() || (!unit.empty() && power == 0) || !std::isfinite(bytes) ||
+      !(bytes >= double(1 << 20)) || !(bytes <= std::pow(1024.0, 5)))
+    throw InputError("option " + flag + ": expected a size from 1M to 1024T (bytes, or a number with K, M, G or T, "
+                     "e.g. 2G), got '" + text + "'");
+  return uint64_t(bytes);
 }
 
 template <typename Options>
@@ -219,6 +239,12 @@ OptionTable<Options> passOneTuningOptions() {
        .defaultShown = formatNumber(defaults.minAreaFraction), .methods = kTwoPassMethods,
        .tunesComputedPass1 = true, .help = "smallest element, as a fraction of the total area (default {default})",
        .set = [](Options& o, const OptionValue& v) { store(o.pass1.minAreaFraction, v); }},
+      {.names = {"--memory-limit"}, .kind = ValueKind::Text, .valueName = "SIZE",
+       .defaultShown = std::to_string(defaultPass1MemoryLimit() >> 20) + "M", .methods = kTwoPassMethods,
+       .tunesComputedPass1 = true, .example = "2G",
+       .help = "memory pass 1 may use, e.g. 512M or 2G; near it pass 1 stops refining and caps links, and says so "
+               "(default {default}: half of this machine's memory or cgroup limit)",
+       .set = [](Options& o, const OptionValue& v) { o.pass1.memoryLimitBytes = parseMemorySize("--memory-limit", v.text); }},
   };
 }
 

@@ -18,6 +18,7 @@ struct Pass1Options {
   std::optional<uint64_t> particles;  // default: the solver's, unless --time is given
   std::optional<float> eps;
   std::optional<float> minAreaFraction;
+  std::optional<uint64_t> memoryLimitBytes;
 };
 
 struct RenderOptions {

@@ -12,6 +12,7 @@
 #include "pass1_hmcr/active_sets.h"
 #include "pass1_hmcr/deposit_mix.h"
 #include "pass1_hmcr/incremental_plan.h"
+#include "pass1_hmcr/memory_budget.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
@@ -46,6 +47,7 @@ class Solver {
   }
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
+  bool maySplit(uint32_t leaf);  // whether its four children fit the memory budget (notes refusals)
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
@@ -63,6 +65,7 @@ class Solver {
   std::vector<uint32_t> hits_;        // deposits at each element, all iterations
   std::vector<Vec2> occluderAnchors_;  // see IterationContext::occluderAnchors
   std::vector<uint8_t> splitMarks_;   // leaves at an irradiance discontinuity, to split
+  std::vector<uint8_t> refused_;      // leaves the memory budget kept from splitting
   double splitBudget_ = 0;            // eps Phi_max
   void splitAtDiscontinuities();
   // Sparse bookkeeping (active_sets.h): what push-pull visits, which elements may shoot.
@@ -76,6 +79,9 @@ class Solver {
   ClusterTables clusters_;
   void updateClusterRadiosity();
   float minArea_ = 0;
+  MemoryBudget budget_{0};
+  uint32_t linkCap_ = 0;  // per receiver: the settings' cap, lowered near the memory limit
+  void noteMemory(uint64_t particlesAsked, uint64_t particles);
   // Per-iteration energy sums (sum of RGB, W).
   double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
   double deviation_ = 0, reference_ = 0;
@@ -105,7 +111,7 @@ void Solver::growState() {
     const size_t capacity = std::max(n, sol_.hierarchy.elements().capacity());
     sol_.radiosity.reserve(capacity), sol_.irradiance.reserve(capacity), unshot_.reserve(capacity);
     occluderAnchors_.reserve(capacity), received_.reserve(capacity), hits_.reserve(capacity);
-    splitMarks_.reserve(capacity), sourceMarks_.reserve(capacity);
+    splitMarks_.reserve(capacity), sourceMarks_.reserve(capacity), refused_.reserve(capacity);
   }
   while (sol_.radiosity.size() < n) {
     const SurfaceElement& e = sol_.hierarchy.elements()[sol_.radiosity.size()];
@@ -123,6 +129,7 @@ void Solver::growState() {
     received_.push_back(Rgb64{});
     hits_.push_back(0);
     splitMarks_.push_back(0);
+    refused_.push_back(0);
     sourceMarks_.push_back(!isBlack(unshot_.back()));
   }
 }
@@ -133,6 +140,27 @@ bool Solver::descendsPastOccluder(uint32_t element) {
     e.occluderState = elementCrossedByGeometry(scene_, sol_.hierarchy, element, &sol_.statistics.rays)
                           ? kOccluderCrossed : kOccluderClear;
   return e.occluderState == kOccluderCrossed && e.area * 0.25f >= minArea_;
+}
+
+bool Solver::maySplit(uint32_t leaf) {
+  if (budget_.elementsFit(sol_.hierarchy.elements().size() + 4)) return true;
+  if (!refused_[leaf]) refused_[leaf] = 1, ++sol_.statistics.splitsRefused;
+  return false;
+}
+
+// What pass 1 holds at the end of an iteration's merge (its peak) and the smallest limit under
+// which nothing would have been refused: each share scaled up to what was asked of it.
+void Solver::noteMemory(uint64_t particlesAsked, uint64_t particles) {
+  Pass1Statistics& stats = sol_.statistics;
+  const uint64_t elements = sol_.hierarchy.elements().size(), links = sol_.links.size();
+  const uint64_t held = elements * Pass1MemoryCosts::perElement() + links * Pass1MemoryCosts::perLink() +
+                        particles * Pass1MemoryCosts::perParticle();
+  stats.memoryPeak = std::max(stats.memoryPeak, held);
+  const uint64_t elementsAsked = elements + 4 * stats.splitsRefused;
+  const uint64_t linksAsked = links * sol_.settings.maxLinksPerElement / std::max(1u, linkCap_);
+  stats.memoryWanted = std::max({stats.memoryWanted, 2 * elementsAsked * Pass1MemoryCosts::perElement(),
+                                 4 * linksAsked * Pass1MemoryCosts::perLink(),
+                                 4 * particlesAsked * Pass1MemoryCosts::perParticle()});
 }
 
 uint32_t Solver::subdivide(uint32_t element) {
@@ -161,13 +189,17 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
       const bool isQuad = h.patches()[r.patch].isQuad;
       Vec2 st = r.uv;
       // Down to the depth the oracle chose, refining on demand.
-      for (int level = 0; level < r.depth; ++level) {
+      // At the memory limit (maySplit) a deposit stays at the leaf it reached.
+      bool descend = true;
+      for (int level = 0; level < r.depth && descend; ++level) {
+        if (h.elements()[e].isLeaf() && !(descend = maySplit(e))) break;
         if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
       }
       // On below gradient splits, and below elements that geometry crosses or stands on
       // (occluder_split.h) down to the minimum area, so no receiver spans both sides of a wall.
-      while (h.elements()[e].gradientSplit || descendsPastOccluder(e)) {
+      while (descend && (h.elements()[e].gradientSplit || descendsPastOccluder(e))) {
+        if (h.elements()[e].isLeaf() && !(descend = maySplit(e))) break;
         if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
       }
@@ -264,7 +296,7 @@ void Solver::splitAtDiscontinuities() {
   const uint32_t count = uint32_t(sol_.hierarchy.elements().size());
   forEachMarked(splitMarks_, count, [&](uint32_t e) {
     splitMarks_[e] = 0;
-    if (!sol_.hierarchy.elements()[e].isLeaf()) return;
+    if (!sol_.hierarchy.elements()[e].isLeaf() || !maySplit(e)) return;
     subdivide(e);
     sol_.hierarchy.mutableElements()[e].gradientSplit = 1;
     activity_.touch(sol_.hierarchy.elements()[e].patch);  // its new interior element takes fresh averages
@@ -336,6 +368,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   Pass1Settings& used = sol_.settings;
   used = settings_;
   if (used.particles == 0 && used.timeBudgetSeconds <= 0 && used.convergence <= 0) used.particles = 1'000'000;
+  if (used.memoryLimitBytes == 0) used.memoryLimitBytes = defaultPass1MemoryLimit();
+  budget_ = MemoryBudget(used.memoryLimitBytes);
+  stats.memoryLimit = used.memoryLimitBytes;
+  linkCap_ = used.maxLinksPerElement;
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
   computeLeakGuards(h, scene_);
@@ -400,6 +436,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                                      reflectedSoFar / stats.emittedPower);
     if (used.particles > 0) count = std::min<uint64_t>(count, used.particles - stats.particles);
     if (count == 0) break;
+    const uint64_t countAsked = count;  // an iteration's records and deposits must fit too
+    if (count > budget_.particlesThatFit()) count = budget_.particlesThatFit(), ++stats.iterationsShortened;
 
     IterationContext ctx{.scene = &scene_, .lights = &lights_, .hierarchy = &h, .settings = &used};
     // Emission (punctual lights too) in the first incremental iteration and every regular one.
@@ -439,8 +477,10 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     const double newWeight = double(count);
     const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
     const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
-    sol_.links.merge(deposits, keepLinks, newLinks, used.maxLinksPerElement,
-                     [this](ElementId id) { return sol_.parentOf(id); });
+    sol_.links.merge(deposits, keepLinks, newLinks, linkCap_, [this](ElementId id) { return sol_.parentOf(id); });
+    noteMemory(countAsked, count);
+    if (const uint32_t cap = budget_.linkCap(sol_.links.size(), linkCap_); cap < linkCap_)
+      linkCap_ = stats.loweredLinkCap = cap;
     phaseTime(&Pass1PhaseSeconds::links);
     pushPull(phase, phase == Phase::Regular ? regularWeight : 0.0, newWeight);
     splitAtDiscontinuities();

@@ -67,6 +67,10 @@ struct Pass1Settings {
   // Link memory bound: per receiver element, at most this many links; the weakest are
   // merged into their source's parent until the cap holds.
   uint32_t maxLinksPerElement = 24;
+  // What pass 1 may allocate itself (pass1_hmcr/memory_budget.h), bytes; 0: the default,
+  // half of the machine's memory (or of the cgroup limit). Near it pass 1 stops refining,
+  // caps links lower and shoots fewer particles per iteration. Not kept in the solution file.
+  uint64_t memoryLimitBytes = 0;
 };
 
 }  // namespace twopass

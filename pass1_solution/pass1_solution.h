@@ -52,6 +52,13 @@ struct Pass1Statistics {
   uint64_t incrementalMinimumParticles = 0;
   // Where the time went, wall clock and the process's CPU time (not kept in the solution file).
   Pass1PhaseSeconds wallSeconds, cpuSeconds;
+  // The memory budget (pass1_hmcr/memory_budget.h; not kept in the solution file): the limit
+  // used, the most pass 1 counted at once, and what the limit stopped: leaves kept from splitting, the
+  // per-receiver link cap it lowered to (0: never lowered), iterations shortened. `memoryWanted`:
+  // a lower bound on the limit under which nothing would have stopped.
+  uint64_t memoryLimit = 0, memoryPeak = 0, memoryWanted = 0;
+  uint64_t splitsRefused = 0, iterationsShortened = 0;
+  uint32_t loweredLinkCap = 0;
 };
 
 // Corner values for smooth shading, per leaf (3 or 4 slots from offset[leaf]): reflected

@@ -48,8 +48,7 @@ Pass1Solution computePass1(const RenderScene& scene, const RenderRequest& reques
   if (!media.empty()) observer.warning(media);
   const Pass1Settings settings = pass1SettingsFor(request.pass1, request.seed, request.timeBudgetSeconds);
   Pass1Solution solution = solvePass1(scene, settings, observer.progress(), &cancel);
-  const std::string warning = pass1UnfinishedWarning(solution, cancel.cancelled());
-  if (!warning.empty()) observer.warning(warning);
+  warnAboutPass1(solution, cancel.cancelled(), [&](const std::string& message) { observer.warning(message); });
   return solution;
 }
 

@@ -35,8 +35,7 @@ Pass1Origin obtainPass1(MethodContext& c, double timeBudgetSeconds, const Pass1I
       pass1SettingsFor(c.request.pass1, c.request.seed, timeBudgetSeconds, incrementalTimeBudgetSeconds, gather);
   const Pass1Solution& solution =
       c.shared.solution.emplace(solvePass1(c.scene, settings, c.observer.progress(), &c.cancel, onIteration));
-  const std::string warning = pass1UnfinishedWarning(solution, c.cancel.cancelled());
-  if (!warning.empty()) c.observer.warning(warning);
+  warnAboutPass1(solution, c.cancel.cancelled(), [&](const std::string& message) { c.observer.warning(message); });
   return Pass1Origin::Computed;
 }
 

@@ -23,6 +23,7 @@ struct Pass1Request {
   std::optional<uint64_t> particles;  // default: Pass1Settings' count, unless a time budget is given
   std::optional<float> eps;
   std::optional<float> minAreaFraction;
+  std::optional<uint64_t> memoryLimitBytes;  // default: Pass1Settings' (half the machine's memory)
 };
 
 struct RenderRequest {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace twopass {
 
@@ -16,6 +17,7 @@ Pass1Settings pass1SettingsFor(const Pass1Request& request, uint64_t seed, doubl
   settings.particles = request.particles.value_or(timeBudgetSeconds > 0 ? 0 : settings.particles);
   if (request.eps) settings.eps = *request.eps;
   if (request.minAreaFraction) settings.minAreaFraction = *request.minAreaFraction;
+  if (request.memoryLimitBytes) settings.memoryLimitBytes = *request.memoryLimitBytes;
   if (gather == GatherMode::Guided) {
     settings.timedParticlesPerIteration = TwoPassBudget::kGuidedParticlesPerIteration;
     settings.timedIterationsCoverPatches = false;
@@ -75,6 +77,26 @@ std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupt
     message << ": give more --time (final and guided: or a larger --pass1-share)";
   }
   return message.str();
+}
+
+std::string pass1MemoryWarning(const Pass1Solution& solution) {
+  const Pass1Statistics& s = solution.statistics;
+  if (s.splitsRefused == 0 && s.loweredLinkCap == 0 && s.iterationsShortened == 0) return {};
+  auto megabytes = [](uint64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; };
+  std::vector<std::string> stopped;
+  if (s.splitsRefused > 0)
+    stopped.push_back("stopped refining at " + std::to_string(solution.hierarchy.elements().size()) + " elements (" +
+                      std::to_string(s.splitsRefused) + " leaves left unsplit)");
+  if (s.loweredLinkCap > 0)
+    stopped.push_back("capped links at " + std::to_string(s.loweredLinkCap) + " per receiver instead of " +
+                      std::to_string(solution.settings.maxLinksPerElement));
+  if (s.iterationsShortened > 0)
+    stopped.push_back("shot fewer particles in " + std::to_string(s.iterationsShortened) + " iterations");
+  std::string list;
+  for (size_t k = 0; k < stopped.size(); ++k) list += (k == 0 ? "" : k + 1 == stopped.size() ? " and " : ", ") + stopped[k];
+  return "pass 1 reached its memory limit of " + megabytes(s.memoryLimit) + " (--memory-limit): it " + list +
+         "; the solution is coarser than asked. A limit of at least " + megabytes(s.memoryWanted) +
+         " would have let it refine as asked";
 }
 
 }  // namespace twopass

@@ -39,4 +39,16 @@ Pass1Settings pass1SettingsFor(const Pass1Request& request, uint64_t seed, doubl
 // them. Empty when it finished.
 std::string pass1UnfinishedWarning(const Pass1Solution& solution, bool interrupted);
 
+// A warning for a pass 1 that its memory limit held back (pass1_hmcr/memory_budget.h): what
+// stopped (refinement, links, iteration size), and a limit under which nothing would have.
+// Empty when the limit never bound (or for a loaded solution).
+std::string pass1MemoryWarning(const Pass1Solution& solution);
+
+// Both warnings of a computed pass 1, one per line of `warn`.
+template <typename Warn>
+void warnAboutPass1(const Pass1Solution& solution, bool interrupted, Warn&& warn) {
+  for (const std::string& message : {pass1MemoryWarning(solution), pass1UnfinishedWarning(solution, interrupted)})
+    if (!message.empty()) warn(message);
+}
+
 }  // namespace twopass

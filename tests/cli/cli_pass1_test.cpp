@@ -43,6 +43,41 @@ TEST(CliPass1, CorruptOrForeignSolutionIsBadInput) {
   EXPECT_FALSE(fs::exists(dir / "out.exr"));
 }
 
+// `twopass compare A B --json`'s numbers, empty when it fails.
+nlohmann::json compareJson(const std::string& image, const std::string& reference, const fs::path& dir) {
+  const CommandResult r = runTwopass("compare '" + image + "' '" + reference + "' --json", dir);
+  if (r.exitCode != 0) return {};
+  const nlohmann::json json = nlohmann::json::parse(r.out, nullptr, false);
+  return json.is_discarded() ? nlohmann::json{} : json;
+}
+
+// Under a memory limit of 4 MiB (the Cornell box wants about 20 at 200k particles) pass 1
+// finishes, says what the limit stopped, and its solution loads; the first-pass image stays as
+// close to the unlimited one as another seed's (relative MSE 0.0011 limited, 0.0016 seed 2;
+// mean bias 0.08% and 0.3%, measured).
+TEST(CliPass1, UnderATinyMemoryLimitPassOneFinishesWarnsAndStaysClose) {
+  const auto dir = freshTestDir("pass1-memory-limit");
+  const auto cornell = fs::path(TWOPASS_SOURCE_DIR) / "scenes" / "cornell-box" / "cornell-box.gltf";
+  const std::string scene = std::string("'").append(cornell.string()).append("'");  // GCC 12: + warns -Wrestrict
+  const CommandResult limited =
+      runTwopass("pass1 " + scene + " -o limited.tp1 --particles 200000 --memory-limit 4M -q", dir);
+  ASSERT_EQ(limited.exitCode, 0) << limited.err;
+  EXPECT_NE(limited.err.find("memory limit of 4 MiB"), std::string::npos) << limited.err;
+  EXPECT_NE(limited.err.find("stopped refining at"), std::string::npos) << limited.err;
+  EXPECT_NE(limited.err.find("capped links at"), std::string::npos) << limited.err;
+  const CommandResult loaded = runTwopass(
+      "render " + scene + " --method firstpass --pass1 limited.tp1 --resolution 64x64 -o limited.exr -q", dir);
+  ASSERT_EQ(loaded.exitCode, 0) << loaded.err;
+  const CommandResult unlimited =
+      runTwopass("render " + scene + " --method firstpass --particles 200000 --resolution 64x64 -o full.exr -q", dir);
+  ASSERT_EQ(unlimited.exitCode, 0) << unlimited.err;
+  EXPECT_EQ(unlimited.err.find("memory limit"), std::string::npos) << unlimited.err;
+  const nlohmann::json difference = compareJson("limited.exr", "full.exr", dir);
+  ASSERT_TRUE(difference.contains("relativeMse") && difference.contains("meanRelativeBias")) << difference.dump();
+  EXPECT_LT(difference["relativeMse"].get<double>(), 0.005);
+  EXPECT_LT(std::fabs(difference["meanRelativeBias"].get<double>()), 0.01);
+}
+
 TEST(CliPass1, PassOneOptionsNeedATwoPassMethod) {
   const auto dir = freshTestDir("pass1-options");
   writeTinyScene(dir);

@@ -65,7 +65,10 @@ INSTANTIATE_TEST_SUITE_P(
                     BadOptionCase{"--camera nosuchcamera", "nosuchcamera"},
                     BadOptionCase{"-o picture.jpg", "picture.jpg"}, BadOptionCase{"--link-standin -1", "--link-standin"},
                     BadOptionCase{"--link-standin 0.1 --method guided", "--link-standin"},
-                    BadOptionCase{"--alpha 0", "--alpha"}),
+                    BadOptionCase{"--alpha 0", "--alpha"}, BadOptionCase{"--memory-limit 0", "--memory-limit"},
+                    BadOptionCase{"--memory-limit -2G", "--memory-limit"},
+                    BadOptionCase{"--memory-limit lots", "--memory-limit"},
+                    BadOptionCase{"--memory-limit 2X", "--memory-limit"}),
     [](const testing::TestParamInfo<BadOptionCase>& info) {
       std::string name;
       for (char c : info.param.arguments) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
