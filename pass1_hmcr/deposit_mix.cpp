@@ -1,5 +1,10 @@
 #include "pass1_hmcr/deposit_mix.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <utility>
+
 namespace twopass {
 
 void DepositMix::grow(size_t elementCount) {
@@ -25,21 +30,38 @@ void DepositMix::resolve(const ElementHierarchy& h, const std::vector<Rgb64>& re
       e = elements[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
     }
   };
-  for (const Pending& p : pending_) {
-    ++stopped_[p.stop];
-    walk(p, [&](uint32_t e) { ++inside_[e]; });
-  }
-  for (const Pending& p : pending_) {
-    const Rgb64& power = received[p.stop];
-    const double scale = double(inside_[p.stop]) / (double(elements[p.stop].area) * double(stopped_[p.stop]));
-    const Rgb64 density{power.r * scale, power.g * scale, power.b * scale};
-    bool covering = false;  // from the stop element down
-    walk(p, [&](uint32_t e) {
-      covering = covering || e == p.stop;
-      for (Rgb64* s : {&sum_[e], covering ? &cover_[e] : nullptr})
-        if (s) s->r += density.r, s->g += density.g, s->b += density.b;
-    });
-  }
+  // Each patch side's tree on its own (a walk never leaves its root's tree), its deposits in
+  // their given order: every element's sums in the same order as one serial pass, so the same
+  // bits for any thread count.
+  std::vector<std::pair<uint32_t, uint32_t>> byRoot(pending_.size());  // (root, deposit)
+  tbb::parallel_for(size_t(0), pending_.size(), [&](size_t i) { byRoot[i] = {pending_[i].root, uint32_t(i)}; });
+  tbb::parallel_sort(byRoot.begin(), byRoot.end());
+  std::vector<size_t> treeStarts;
+  for (size_t i = 0; i < byRoot.size(); ++i)
+    if (i == 0 || byRoot[i].first != byRoot[i - 1].first) treeStarts.push_back(i);
+  treeStarts.push_back(byRoot.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, treeStarts.size() - 1, 16), [&](const tbb::blocked_range<size_t>& trees) {
+    for (size_t t = trees.begin(); t < trees.end(); ++t) {
+      const size_t begin = treeStarts[t], end = treeStarts[t + 1];
+      for (size_t i = begin; i < end; ++i) {
+        const Pending& p = pending_[byRoot[i].second];
+        ++stopped_[p.stop];
+        walk(p, [&](uint32_t e) { ++inside_[e]; });
+      }
+      for (size_t i = begin; i < end; ++i) {
+        const Pending& p = pending_[byRoot[i].second];
+        const Rgb64& power = received[p.stop];
+        const double scale = double(inside_[p.stop]) / (double(elements[p.stop].area) * double(stopped_[p.stop]));
+        const Rgb64 density{power.r * scale, power.g * scale, power.b * scale};
+        bool covering = false;  // from the stop element down
+        walk(p, [&](uint32_t e) {
+          covering = covering || e == p.stop;
+          for (Rgb64* s : {&sum_[e], covering ? &cover_[e] : nullptr})
+            if (s) s->r += density.r, s->g += density.g, s->b += density.b;
+        });
+      }
+    }
+  });
   pending_.clear();
 }
 

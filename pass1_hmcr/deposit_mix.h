@@ -20,7 +20,8 @@
 // patch side keeps exactly the power deposited in its tree. The oracle's pooling then
 // smooths only the total irradiance, never one level's share of it: in a furnace every D is
 // the same and the result is exact, and an element whose hits all stopped at it gets P/A as
-// before. Serial and in record order: the same bits for any thread count.
+// before. Tree by tree in parallel, each tree's hits in record order: the same bits for any
+// thread count.
 #pragma once
 
 #include <cstdint>
