@@ -174,11 +174,12 @@ void printPhaseRow(const RenderScene& scene, uint64_t particles, int threads) {
   settings.particles = particles;
   const Pass1Solution solution = solvePass1(scene, settings);
   const Pass1Statistics& s = solution.statistics;
-  for (const bool cpu : {false, true}) {
-    const Pass1PhaseSeconds& t = cpu ? s.cpuSeconds : s.wallSeconds;
-    const double total = cpu ? t.setup + t.tracing + t.sources + t.records + t.links + t.pushPull + t.finish : s.seconds;
+  for (const int kind : {0, 1, 2}) {
+    const Pass1PhaseSeconds& t = kind == 0 ? s.wallSeconds : kind == 1 ? s.cpuSeconds : s.callerCpuSeconds;
+    const double total = kind == 0 ? s.seconds : t.setup + t.tracing + t.sources + t.records + t.links + t.pushPull + t.finish;
     std::printf("| %.2fM | %d | %s | %u | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %zu | %zu |\n",
-                double(particles) / 1e6, threads, cpu ? "CPU" : "wall", s.iterations, t.setup, t.tracing, t.sources,
+                double(particles) / 1e6, threads, kind == 0 ? "wall" : kind == 1 ? "CPU" : "caller CPU", s.iterations,
+                t.setup, t.tracing, t.sources,
                 t.records, t.links, t.pushPull, total, solution.hierarchy.elements().size(), solution.links.size());
   }
   std::fflush(stdout);

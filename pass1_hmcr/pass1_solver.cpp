@@ -25,9 +25,9 @@ namespace {
 
 enum class Phase { Incremental, Regular };
 
-double processCpuSeconds() {
+double cpuSeconds(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
@@ -354,14 +354,15 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                  const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  double wallMark = 0, cpuMark = processCpuSeconds();
+  double wallMark = 0, cpuMark = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID), callerMark = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
   Pass1Statistics& stats = sol_.statistics;
-  // Phase times: the wall clock and the process's CPU time since the last mark.
+  // Phase times: the wall clock, the process's and this thread's CPU time since the last mark.
   auto phaseTime = [&](double Pass1PhaseSeconds::*phase) {
-    const double wall = elapsed(), cpu = processCpuSeconds();
+    const double wall = elapsed(), cpu = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID), caller = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
     stats.wallSeconds.*phase += wall - wallMark;
     stats.cpuSeconds.*phase += cpu - cpuMark;
-    wallMark = wall, cpuMark = cpu;
+    stats.callerCpuSeconds.*phase += caller - callerMark;
+    wallMark = wall, cpuMark = cpu, callerMark = caller;
   };
   if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
     throw InputError("pass 1: eps must be > 0 and the minimum area fraction >= 0");

@@ -50,8 +50,10 @@ struct Pass1Statistics {
   uint32_t incrementalIterationsLeft = 0;
   uint64_t incrementalParticlesLeft = 0;
   uint64_t incrementalMinimumParticles = 0;
-  // Where the time went, wall clock and the process's CPU time (not kept in the solution file).
-  Pass1PhaseSeconds wallSeconds, cpuSeconds;
+  // Where the time went (not kept in the solution file): wall clock, the process's CPU time, and
+  // the calling thread's CPU time (on an idle machine about the wall time, under load an upper
+  // bound of it: the calling thread takes more of the parallel work when the others wait).
+  Pass1PhaseSeconds wallSeconds, cpuSeconds, callerCpuSeconds;
   // The memory budget (pass1_hmcr/memory_budget.h; not kept in the solution file): the limit
   // used, the most pass 1 counted at once, and what the limit stopped: leaves kept from splitting, the
   // per-receiver link cap it lowered to (0: never lowered), iterations shortened. `memoryWanted`:
