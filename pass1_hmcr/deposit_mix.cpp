@@ -3,12 +3,19 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include <algorithm>
 #include <utility>
 
 namespace twopass {
 
-void DepositMix::grow(size_t elementCount) {
+void DepositMix::grow(size_t elementCount, size_t capacity) {
   if (inside_.size() >= elementCount) return;
+  // Once to the arena's capacity, not by doubling: on the country kitchen the second
+  // iteration's reallocation and copy of four 1M-entry arrays cost 60 ms.
+  if (inside_.capacity() < elementCount) {
+    capacity = std::max(capacity, elementCount);
+    inside_.reserve(capacity), stopped_.reserve(capacity), sum_.reserve(capacity), cover_.reserve(capacity);
+  }
   inside_.resize(elementCount, 0);
   stopped_.resize(elementCount, 0);
   sum_.resize(elementCount, Rgb64{});
@@ -18,7 +25,7 @@ void DepositMix::grow(size_t elementCount) {
 void DepositMix::resolve(const ElementHierarchy& h, const std::vector<Rgb64>& received) {
   const auto& elements = h.elements();
   const auto& patches = h.patches();
-  grow(elements.size());
+  grow(elements.size(), elements.capacity());
   // Calls f on every element from the root down to the leaf holding uv.
   auto walk = [&](const Pending& p, auto&& f) {
     const bool isQuad = patches[elements[p.root].patch].isQuad;

@@ -35,7 +35,8 @@ namespace twopass {
 
 class DepositMix {
  public:
-  void grow(size_t elementCount);  // per-element arrays as long as the arena
+  // Per-element arrays as long as the arena (reserved to `capacity` when they must grow).
+  void grow(size_t elementCount, size_t capacity);
   // One deposit into the patch tree: the root of its patch side, the element it was
   // deposited at and the hit's patch parameters.
   void add(uint32_t root, uint32_t stop, Vec2 uv) { pending_.push_back({root, stop, uv}); }
