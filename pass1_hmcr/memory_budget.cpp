@@ -62,4 +62,16 @@ uint32_t MemoryBudget::linkCap(uint64_t links, uint32_t asked) const {
   return uint32_t(std::max<uint64_t>(1, uint64_t(double(asked) * double(linkShare()) / double(bytes))));
 }
 
+void MemoryBudget::note(Pass1Statistics& stats, uint64_t elements, uint64_t links, uint32_t askedLinkCap,
+                        uint32_t linkCap, uint64_t particlesAsked, uint64_t particles) const {
+  const uint64_t held = elements * Pass1MemoryCosts::perElement() + links * Pass1MemoryCosts::perLink() +
+                        particles * Pass1MemoryCosts::perParticle();
+  stats.memoryPeak = std::max(stats.memoryPeak, held);
+  const uint64_t elementsAsked = elements + 4 * stats.splitsRefused;
+  const uint64_t linksAsked = links * askedLinkCap / std::max(1u, linkCap);
+  stats.memoryWanted = std::max({stats.memoryWanted, 2 * elementsAsked * Pass1MemoryCosts::perElement(),
+                                 4 * linksAsked * Pass1MemoryCosts::perLink(),
+                                 4 * particlesAsked * Pass1MemoryCosts::perParticle()});
+}
+
 }  // namespace twopass

@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <string>
 
+#include "pass1_solution/pass1_solution.h"
+
 namespace twopass {
 
 // Bytes the machine gives this process: the smaller of physical memory and the cgroup limit
@@ -43,6 +45,12 @@ class MemoryBudget {
   // asked for: lowered in proportion once links exceed their share.
   uint32_t linkCap(uint64_t links, uint32_t asked) const;
   uint64_t linkShare() const { return limit_ / 4; }
+  // After an iteration's merge: what pass 1 holds (its peak) into stats.memoryPeak, and into
+  // stats.memoryWanted the smallest limit under which nothing would have been refused (each
+  // share scaled up to what was asked of it: the leaves kept from splitting split, the links
+  // at the asked cap, the iteration's asked particles).
+  void note(Pass1Statistics& stats, uint64_t elements, uint64_t links, uint32_t askedLinkCap, uint32_t linkCap,
+            uint64_t particlesAsked, uint64_t particles) const;
 
  private:
   uint64_t limit_;

@@ -2,8 +2,29 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <ctime>
 
 namespace twopass {
+namespace {
+
+double cpuSeconds(clockid_t clock) {
+  timespec t{};
+  clock_gettime(clock, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+}  // namespace
+
+PhaseClock::PhaseClock(Pass1Statistics& stats)
+    : stats_(stats), process_(cpuSeconds(CLOCK_PROCESS_CPUTIME_ID)), caller_(cpuSeconds(CLOCK_THREAD_CPUTIME_ID)) {}
+
+void PhaseClock::mark(double Pass1PhaseSeconds::*phase, double wallSeconds) {
+  const double process = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID), caller = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
+  stats_.wallSeconds.*phase += wallSeconds - wall_;
+  stats_.cpuSeconds.*phase += process - process_;
+  stats_.callerCpuSeconds.*phase += caller - caller_;
+  wall_ = wallSeconds, process_ = process, caller_ = caller;
+}
 
 std::string humanCount(double value) {
   char buffer[32];

@@ -20,4 +20,15 @@ std::string pass1IterationDetail(const Pass1Statistics& stats, bool incremental,
 // used (whichever is further), and the detail above.
 ProgressUpdate pass1ProgressUpdate(const Pass1Solution& solution, bool incremental);
 
+// Adds each phase's time (Pass1Statistics' three clocks) since the last mark.
+class PhaseClock {
+ public:
+  explicit PhaseClock(Pass1Statistics& stats);
+  void mark(double Pass1PhaseSeconds::*phase, double wallSeconds);  // wall: since the solve began
+
+ private:
+  Pass1Statistics& stats_;
+  double wall_ = 0, process_, caller_;
+};
+
 }  // namespace twopass

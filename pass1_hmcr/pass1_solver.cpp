@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 
 #include "core/error.h"
@@ -25,11 +24,6 @@ namespace {
 
 enum class Phase { Incremental, Regular };
 
-double cpuSeconds(clockid_t clock) {
-  timespec t{};
-  clock_gettime(clock, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
 
 // Everything one solve keeps between iterations, besides the solution itself.
 class Solver {
@@ -81,7 +75,6 @@ class Solver {
   float minArea_ = 0;
   MemoryBudget budget_{0};
   uint32_t linkCap_ = 0;  // per receiver: the settings' cap, lowered near the memory limit
-  void noteMemory(uint64_t particlesAsked, uint64_t particles);
   // Per-iteration energy sums (sum of RGB, W).
   double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
   double deviation_ = 0, reference_ = 0;
@@ -146,21 +139,6 @@ bool Solver::maySplit(uint32_t leaf) {
   if (budget_.elementsFit(sol_.hierarchy.elements().size() + 4)) return true;
   if (!refused_[leaf]) refused_[leaf] = 1, ++sol_.statistics.splitsRefused;
   return false;
-}
-
-// What pass 1 holds at the end of an iteration's merge (its peak) and the smallest limit under
-// which nothing would have been refused: each share scaled up to what was asked of it.
-void Solver::noteMemory(uint64_t particlesAsked, uint64_t particles) {
-  Pass1Statistics& stats = sol_.statistics;
-  const uint64_t elements = sol_.hierarchy.elements().size(), links = sol_.links.size();
-  const uint64_t held = elements * Pass1MemoryCosts::perElement() + links * Pass1MemoryCosts::perLink() +
-                        particles * Pass1MemoryCosts::perParticle();
-  stats.memoryPeak = std::max(stats.memoryPeak, held);
-  const uint64_t elementsAsked = elements + 4 * stats.splitsRefused;
-  const uint64_t linksAsked = links * sol_.settings.maxLinksPerElement / std::max(1u, linkCap_);
-  stats.memoryWanted = std::max({stats.memoryWanted, 2 * elementsAsked * Pass1MemoryCosts::perElement(),
-                                 4 * linksAsked * Pass1MemoryCosts::perLink(),
-                                 4 * particlesAsked * Pass1MemoryCosts::perParticle()});
 }
 
 uint32_t Solver::subdivide(uint32_t element) {
@@ -354,16 +332,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                  const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  double wallMark = 0, cpuMark = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID), callerMark = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
   Pass1Statistics& stats = sol_.statistics;
-  // Phase times: the wall clock, the process's and this thread's CPU time since the last mark.
-  auto phaseTime = [&](double Pass1PhaseSeconds::*phase) {
-    const double wall = elapsed(), cpu = cpuSeconds(CLOCK_PROCESS_CPUTIME_ID), caller = cpuSeconds(CLOCK_THREAD_CPUTIME_ID);
-    stats.wallSeconds.*phase += wall - wallMark;
-    stats.cpuSeconds.*phase += cpu - cpuMark;
-    stats.callerCpuSeconds.*phase += caller - callerMark;
-    wallMark = wall, cpuMark = cpu, callerMark = caller;
-  };
+  PhaseClock phaseClock(stats);
+  auto phaseTime = [&](double Pass1PhaseSeconds::*phase) { phaseClock.mark(phase, elapsed()); };
   if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
     throw InputError("pass 1: eps must be > 0 and the minimum area fraction >= 0");
   Pass1Settings& used = sol_.settings;
@@ -479,7 +450,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
     const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
     sol_.links.merge(deposits, keepLinks, newLinks, linkCap_, [this](ElementId id) { return sol_.parentOf(id); });
-    noteMemory(countAsked, count);
+    budget_.note(stats, h.elements().size(), sol_.links.size(), used.maxLinksPerElement, linkCap_, countAsked, count);
     if (const uint32_t cap = budget_.linkCap(sol_.links.size(), linkCap_); cap < linkCap_)
       linkCap_ = stats.loweredLinkCap = cap;
     phaseTime(&Pass1PhaseSeconds::links);
