@@ -20,7 +20,8 @@
 // patch side keeps exactly the power deposited in its tree. The oracle's pooling then
 // smooths only the total irradiance, never one level's share of it: in a furnace every D is
 // the same and the result is exact, and an element whose hits all stopped at it gets P/A as
-// before. Serial and in record order: the same bits for any thread count.
+// before. Tree by tree in parallel, each tree's hits in record order: the same bits for any
+// thread count.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,8 @@ namespace twopass {
 
 class DepositMix {
  public:
-  void grow(size_t elementCount);  // per-element arrays as long as the arena
+  // Per-element arrays as long as the arena (reserved to `capacity` when they must grow).
+  void grow(size_t elementCount, size_t capacity);
   // One deposit into the patch tree: the root of its patch side, the element it was
   // deposited at and the hit's patch parameters.
   void add(uint32_t root, uint32_t stop, Vec2 uv) { pending_.push_back({root, stop, uv}); }

@@ -11,6 +11,7 @@
 #include "pass1_hmcr/active_sets.h"
 #include "pass1_hmcr/deposit_mix.h"
 #include "pass1_hmcr/incremental_plan.h"
+#include "pass1_hmcr/memory_budget.h"
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
@@ -22,6 +23,7 @@ namespace twopass {
 namespace {
 
 enum class Phase { Incremental, Regular };
+
 
 // Everything one solve keeps between iterations, besides the solution itself.
 class Solver {
@@ -39,6 +41,7 @@ class Solver {
   }
   void growState();  // keeps the per-element arrays as long as the element arena
   uint32_t subdivide(uint32_t element);
+  bool maySplit(uint32_t leaf);  // whether its four children fit the memory budget (notes refusals)
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
@@ -56,6 +59,7 @@ class Solver {
   std::vector<uint32_t> hits_;        // deposits at each element, all iterations
   std::vector<Vec2> occluderAnchors_;  // see IterationContext::occluderAnchors
   std::vector<uint8_t> splitMarks_;   // leaves at an irradiance discontinuity, to split
+  std::vector<uint8_t> refused_;      // leaves the memory budget kept from splitting
   double splitBudget_ = 0;            // eps Phi_max
   void splitAtDiscontinuities();
   // Sparse bookkeeping (active_sets.h): what push-pull visits, which elements may shoot.
@@ -69,6 +73,8 @@ class Solver {
   ClusterTables clusters_;
   void updateClusterRadiosity();
   float minArea_ = 0;
+  MemoryBudget budget_{0};
+  uint32_t linkCap_ = 0;  // per receiver: the settings' cap, lowered near the memory limit
   // Per-iteration energy sums (sum of RGB, W).
   double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
   double deviation_ = 0, reference_ = 0;
@@ -98,7 +104,7 @@ void Solver::growState() {
     const size_t capacity = std::max(n, sol_.hierarchy.elements().capacity());
     sol_.radiosity.reserve(capacity), sol_.irradiance.reserve(capacity), unshot_.reserve(capacity);
     occluderAnchors_.reserve(capacity), received_.reserve(capacity), hits_.reserve(capacity);
-    splitMarks_.reserve(capacity), sourceMarks_.reserve(capacity);
+    splitMarks_.reserve(capacity), sourceMarks_.reserve(capacity), refused_.reserve(capacity);
   }
   while (sol_.radiosity.size() < n) {
     const SurfaceElement& e = sol_.hierarchy.elements()[sol_.radiosity.size()];
@@ -116,6 +122,7 @@ void Solver::growState() {
     received_.push_back(Rgb64{});
     hits_.push_back(0);
     splitMarks_.push_back(0);
+    refused_.push_back(0);
     sourceMarks_.push_back(!isBlack(unshot_.back()));
   }
 }
@@ -126,6 +133,12 @@ bool Solver::descendsPastOccluder(uint32_t element) {
     e.occluderState = elementCrossedByGeometry(scene_, sol_.hierarchy, element, &sol_.statistics.rays)
                           ? kOccluderCrossed : kOccluderClear;
   return e.occluderState == kOccluderCrossed && e.area * 0.25f >= minArea_;
+}
+
+bool Solver::maySplit(uint32_t leaf) {
+  if (budget_.elementsFit(sol_.hierarchy.elements().size() + 4)) return true;
+  if (!refused_[leaf]) refused_[leaf] = 1, ++sol_.statistics.splitsRefused;
+  return false;
 }
 
 uint32_t Solver::subdivide(uint32_t element) {
@@ -154,13 +167,17 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
       const bool isQuad = h.patches()[r.patch].isQuad;
       Vec2 st = r.uv;
       // Down to the depth the oracle chose, refining on demand.
-      for (int level = 0; level < r.depth; ++level) {
+      // At the memory limit (maySplit) a deposit stays at the leaf it reached.
+      bool descend = true;
+      for (int level = 0; level < r.depth && descend; ++level) {
+        if (h.elements()[e].isLeaf() && !(descend = maySplit(e))) break;
         if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
       }
       // On below gradient splits, and below elements that geometry crosses or stands on
       // (occluder_split.h) down to the minimum area, so no receiver spans both sides of a wall.
-      while (h.elements()[e].gradientSplit || descendsPastOccluder(e)) {
+      while (descend && (h.elements()[e].gradientSplit || descendsPastOccluder(e))) {
+        if (h.elements()[e].isLeaf() && !(descend = maySplit(e))) break;
         if (h.elements()[e].isLeaf()) subdivide(e);
         e = h.elements()[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
       }
@@ -257,7 +274,7 @@ void Solver::splitAtDiscontinuities() {
   const uint32_t count = uint32_t(sol_.hierarchy.elements().size());
   forEachMarked(splitMarks_, count, [&](uint32_t e) {
     splitMarks_[e] = 0;
-    if (!sol_.hierarchy.elements()[e].isLeaf()) return;
+    if (!sol_.hierarchy.elements()[e].isLeaf() || !maySplit(e)) return;
     subdivide(e);
     sol_.hierarchy.mutableElements()[e].gradientSplit = 1;
     activity_.touch(sol_.hierarchy.elements()[e].patch);  // its new interior element takes fresh averages
@@ -315,11 +332,18 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                  const Pass1IterationCallback& onIteration) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  Pass1Statistics& stats = sol_.statistics;
+  PhaseClock phaseClock(stats);
+  auto phaseTime = [&](double Pass1PhaseSeconds::*phase) { phaseClock.mark(phase, elapsed()); };
   if (!(settings_.eps > 0) || !(settings_.minAreaFraction >= 0))
     throw InputError("pass 1: eps must be > 0 and the minimum area fraction >= 0");
   Pass1Settings& used = sol_.settings;
   used = settings_;
   if (used.particles == 0 && used.timeBudgetSeconds <= 0 && used.convergence <= 0) used.particles = 1'000'000;
+  if (used.memoryLimitBytes == 0) used.memoryLimitBytes = defaultPass1MemoryLimit();
+  budget_ = MemoryBudget(used.memoryLimitBytes);
+  stats.memoryLimit = used.memoryLimitBytes;
+  linkCap_ = used.maxLinksPerElement;
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
   computeLeakGuards(h, scene_);
@@ -344,7 +368,6 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   activity_.reset(h.patches().size());
   rescanActivity();
 
-  Pass1Statistics& stats = sol_.statistics;
   double emittedLuminance = 0;
   for (uint32_t e = 0; e < h.elements().size(); ++e) {
     stats.emittedPower += double(h.elements()[e].area) * sumComponents(unshot_[e]);
@@ -385,6 +408,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                                      reflectedSoFar / stats.emittedPower);
     if (used.particles > 0) count = std::min<uint64_t>(count, used.particles - stats.particles);
     if (count == 0) break;
+    const uint64_t countAsked = count;  // an iteration's records and deposits must fit too
+    if (count > budget_.particlesThatFit()) count = budget_.particlesThatFit(), ++stats.iterationsShortened;
 
     IterationContext ctx{.scene = &scene_, .lights = &lights_, .hierarchy = &h, .settings = &used};
     // Emission (punctual lights too) in the first incremental iteration and every regular one.
@@ -406,6 +431,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.occluderAnchors = &occluderAnchors_;
     ctx.planarMirrors = &planarMirrors_;
 
+    phaseTime(iteration == 0 ? &Pass1PhaseSeconds::setup : &Pass1PhaseSeconds::sources);
     records.assign(count, ParticleRecord{});
     constexpr uint64_t kChunk = 1024;
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, (count + kChunk - 1) / kChunk),
@@ -414,17 +440,23 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                           for (uint64_t j = c * kChunk; j < std::min(count, (c + 1) * kChunk); ++j)
                             records[j] = traceParticle(ctx, j);
                       });
+    phaseTime(&Pass1PhaseSeconds::tracing);
     escaped_ = absorbedSpecular_ = 0;
     deposits.clear();
     deposits.reserve(count);
     applyRecords(records, deposits);
+    phaseTime(&Pass1PhaseSeconds::records);
     const double newWeight = double(count);
     const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
     const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
-    sol_.links.merge(deposits, keepLinks, newLinks, used.maxLinksPerElement,
-                     [this](ElementId id) { return sol_.parentOf(id); });
+    sol_.links.merge(deposits, keepLinks, newLinks, linkCap_, [this](ElementId id) { return sol_.parentOf(id); });
+    budget_.note(stats, h.elements().size(), sol_.links.size(), used.maxLinksPerElement, linkCap_, countAsked, count);
+    if (const uint32_t cap = budget_.linkCap(sol_.links.size(), linkCap_); cap < linkCap_)
+      linkCap_ = stats.loweredLinkCap = cap;
+    phaseTime(&Pass1PhaseSeconds::links);
     pushPull(phase, phase == Phase::Regular ? regularWeight : 0.0, newWeight);
     splitAtDiscontinuities();
+    phaseTime(&Pass1PhaseSeconds::pushPull);
 
     stats.particles += count;
     ++stats.iterations;
@@ -465,8 +497,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   if (phase == Phase::Incremental) plan.report(stats, stats.unshotFraction, reflectedSoFar / stats.emittedPower);
   // Unfinished: what is still to shoot, so that pass 2 can make up the light it would give.
   if (phase == Phase::Incremental) sol_.unshotRadiosity = unshot_;
-  stats.seconds = elapsed();
   sol_.prepareQueries();
+  phaseTime(&Pass1PhaseSeconds::finish);
+  stats.seconds = elapsed();
 }
 
 }  // namespace

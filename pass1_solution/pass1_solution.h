@@ -16,6 +16,14 @@ namespace twopass {
 
 class RenderScene;
 
+// Pass 1's phases: before the first particle (hierarchy, leak guards, tables); tracing
+// particles; each iteration's bookkeeping: from the end of the last one to the first particle
+// (shooting table, phase change, progress), records applied, links merged and capped,
+// push-pull and splits; after the last iteration (the sampling tables).
+struct Pass1PhaseSeconds {
+  double setup = 0, tracing = 0, sources = 0, records = 0, links = 0, pushPull = 0, finish = 0;
+};
+
 struct Pass1Statistics {
   uint32_t iterations = 0;
   uint32_t incrementalIterations = 0;
@@ -42,6 +50,17 @@ struct Pass1Statistics {
   uint32_t incrementalIterationsLeft = 0;
   uint64_t incrementalParticlesLeft = 0;
   uint64_t incrementalMinimumParticles = 0;
+  // Where the time went (not kept in the solution file): wall clock, the process's CPU time, and
+  // the calling thread's CPU time (on an idle machine about the wall time, under load an upper
+  // bound of it: the calling thread takes more of the parallel work when the others wait).
+  Pass1PhaseSeconds wallSeconds, cpuSeconds, callerCpuSeconds;
+  // The memory budget (pass1_hmcr/memory_budget.h; not kept in the solution file): the limit
+  // used, the most pass 1 counted at once, and what the limit stopped: leaves kept from splitting, the
+  // per-receiver link cap it lowered to (0: never lowered), iterations shortened. `memoryWanted`:
+  // a lower bound on the limit under which nothing would have stopped.
+  uint64_t memoryLimit = 0, memoryPeak = 0, memoryWanted = 0;
+  uint64_t splitsRefused = 0, iterationsShortened = 0;
+  uint32_t loweredLinkCap = 0;
 };
 
 // Corner values for smooth shading, per leaf (3 or 4 slots from offset[leaf]): reflected

@@ -73,7 +73,11 @@ INSTANTIATE_TEST_SUITE_P(
                     BadOptionCase{"--threads 100000", "--threads"}, BadOptionCase{"--threads -1", "--threads"},
                     BadOptionCase{"--time 1e300", "--time"}, BadOptionCase{"--time inf", "--time"},
                     BadOptionCase{"--time 1e999", "--time"}, BadOptionCase{"--resolution 65536x65536", "GB"},
-                    BadOptionCase{"--resolution 4294967297x8", "--resolution"}),
+                    BadOptionCase{"--resolution 4294967297x8", "--resolution"},
+                    BadOptionCase{"--memory-limit 0", "--memory-limit"},
+                    BadOptionCase{"--memory-limit -2G", "--memory-limit"},
+                    BadOptionCase{"--memory-limit lots", "--memory-limit"},
+                    BadOptionCase{"--memory-limit 2X", "--memory-limit"}),
     [](const testing::TestParamInfo<BadOptionCase>& info) {
       std::string name;
       for (char c : info.param.arguments) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
