@@ -64,6 +64,7 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   request.previewEvery = options.previewEvery;
   Pass2Settings& gather = request.gather;
   if (options.alpha) gather.alpha = *options.alpha;
+  if (options.adaptiveShare) gather.adaptiveShare = *options.adaptiveShare;
   if (options.mirrorLight) gather.mirrorLight = *options.mirrorLight;
   if (options.glassLight) gather.glassLight = *options.glassLight;
   if (options.rouletteControl) gather.rouletteControlVariate = *options.rouletteControl;

@@ -306,6 +306,9 @@ OptionTable<RenderOptions> makeRenderTable() {
        .help = "gather rays shorter than F element sizes continue the path (default {default}; 4 pays in renders "
                "of thousands of samples per pixel)",
        .set = assign(&R::shortRayFactor)},
+      onOffOption("--adaptive-mixture", gather.adaptiveShare, kGatherMethods, &R::adaptiveShare,
+                  "each gathering point's BSDF share from its links' statistics instead of --alpha (default "
+                  "{default}, see pass2_gather/mixture_share.h)"),
       onOffOption("--mirror-light", gather.mirrorLight, kGatherMethods, &R::mirrorLight,
                   "next-event estimation through the planar mirrors the links name (default {default}, see "
                   "pass2_gather/mirror_light.h)"),

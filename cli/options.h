@@ -49,6 +49,7 @@ struct RenderOptions {
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
   std::optional<float> linkStandIn;     // final: solid angle (sr) below which link sources stand in
   std::optional<bool> causticStandIn;   // final: caustic links stand in at the first gathering point
+  std::optional<bool> adaptiveShare;    // final/guided: the gather's BSDF share per point from its links
   std::optional<bool> mirrorLight;      // final/guided: next-event estimation through planar mirrors
   std::optional<bool> glassLight;       // final/guided: next-event estimation through glass
   std::optional<bool> rouletteControl;  // final/guided: pass 1 as the roulette's control variate

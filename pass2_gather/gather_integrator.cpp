@@ -70,7 +70,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
       method,
       "pass2",
       start,
-      {{"alpha", std::to_string(settings.alpha)},
+      {{"alpha", settings.adaptiveShare ? std::string("adaptive") : std::to_string(settings.alpha)},
        {"mirrorLight", settings.mirrorLight ? "1" : "0"},
        {"causticStandIn", settings.causticStandIn ? "1" : "0"},
        {"rouletteControlVariate", settings.rouletteControlVariate ? "1" : "0"},

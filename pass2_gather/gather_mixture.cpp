@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pass2_gather/mixture_share.h"
+
 namespace twopass {
 
 GatherMixture::Region GatherMixture::regionOf(ElementId id) const {
@@ -72,25 +74,33 @@ std::span<const MixtureEntry> GatherMixture::entriesOf(ElementId receiver) const
 
 void GatherMixture::sourcesAt(ElementId leaf, GatherSources& out) const {
   out.count = 0;
+  out.adaptiveShare = 1.0f;
   if (!leaf.valid() || leaf.kind() != ElementKind::Surface || leaf.index() >= elementRecords_.size()) return;
   double total = 0;
+  std::array<float, GatherSources::kMaxReceivers> shareLevels;
   // The skip pointers already stop back sides at their root (clusters hold front sides only).
   const ReceiverRecord& own = elementRecords_[leaf.index()].receiver;
   for (ElementId id = own.weight > 0 ? leaf : own.up; id.valid() && out.count < GatherSources::kMaxReceivers;) {
     const ReceiverRecord& record = receiverOf(id);
+    shareLevels[size_t(out.count)] = float(record.shareLevel);
     out.receivers[size_t(out.count++)] = {record.first,        record.count,         record.weight, 0.0f,
                                           record.specularFirst, record.specularCount};
     total += record.weight;
     id = record.up;
   }
   double running = 0;
+  float share = 0;
   for (int i = 0; i < out.count; ++i) {
     GatherSources::Receiver& r = out.receivers[size_t(i)];
     r.probability = float(r.probability / total);
     running += r.probability;
     r.cdf = float(running);
+    share += r.probability * shareLevels[size_t(i)];
   }
-  if (out.count > 0) out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+  if (out.count > 0) {
+    out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+    out.adaptiveShare = std::clamp(share / float(MixtureShareModel::kShareLevels), MixtureShareModel::kMinShare, 1.0f);
+  }
 }
 
 void GatherMixture::prefetchChain(ElementId leaf) const {

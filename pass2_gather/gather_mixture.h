@@ -49,6 +49,7 @@
 
 #include "core/math.h"
 #include "pass1_solution/pass1_solution.h"
+#include "pass2_gather/mixture_share.h"
 
 namespace twopass {
 
@@ -77,6 +78,8 @@ struct GatherSources {
   };
   std::array<Receiver, kMaxReceivers> receivers;
   int count = 0;
+  // The BSDF share its receivers' links prefer, weighted by their P_R (mixture_share.h).
+  float adaptiveShare = 1.0f;
   bool empty() const { return count == 0; }
 };
 
@@ -122,8 +125,11 @@ class GatherMixture {
   // Every receiver's specular entries in one array (a receiver's are at specularFirst).
   std::span<const SpecularEntry> specularEntries() const { return specular_; }
 
-  // The BSDF share of the mixture actually used: alpha, or 1 without links.
-  static float bsdfShare(const GatherSources& sources, float alpha) { return sources.empty() ? 1.0f : alpha; }
+  // The BSDF share of the mixture actually used: 1 without links, else the share sourcesAt
+  // chose from the links' statistics (adaptive, Pass2Settings::adaptiveShare) or alpha.
+  static float bsdfShare(const GatherSources& sources, float alpha, bool adaptive) {
+    return sources.empty() ? 1.0f : adaptive ? sources.adaptiveShare : alpha;
+  }
 
   // Pass 1's values at an element as pass 2 reads them, from one compact record (see
   // ElementRecord). Invalid or non-surface ids read as off any diffuse patch, black, area 0.
@@ -234,15 +240,18 @@ class GatherMixture {
   struct Region {
     uint32_t begin = 0, end = 0;
   };
-  // A receiver's entries and the next receiver up its chain, in 24 bytes.
+  // A receiver's entries, its BSDF share and the next receiver up its chain, in 24 bytes.
   struct ReceiverRecord {
     ElementId up;        // nearest strict ancestor holding entries
     float weight = 0;    // total link weight; 0: no entries
     uint32_t first = 0;  // into entries_
-    uint32_t count = 0;
+    uint32_t count : 24 = 0;      // kMaxEntriesPerReceiver bounds it
+    uint32_t shareLevel : 8 = 0;  // MixtureShareModel::preferredLevel of its links
     uint32_t specularFirst = 0;  // into specular_
     uint32_t specularCount = 0;
   };
+  // A receiver's usable links as entries (no solution comes near: pass 1 keeps 24 by default).
+  static constexpr uint32_t kMaxEntriesPerReceiver = (1u << 24) - 1;
   static_assert(sizeof(ReceiverRecord) == 24);
   // What a gather vertex reads of an element, in one cache line: the hit's leaf is read for
   // the link pdf, the roulette and then as the next gathering point. Its first read is a
@@ -284,6 +293,23 @@ class GatherMixture {
   void buildEntries();
   void linkReceivers();
   void buildRecords();
+  // For the share model (mixture_share.h), during the build: where each source's reflected
+  // light lies (samplePoint draws points by it), and the clusters' centres.
+  struct LitRegion {
+    Vec3 centre;  // power-weighted
+    float area;   // P^2 / sum B_r^2 A: the area the light covers
+    float radiosity = 0;  // sum B_r^2 A / P: the mean B_r where samplePoint draws points
+  };
+  struct SourceGeometry {
+    std::vector<LitRegion> elementLit, clusterLit;
+    std::vector<Vec3> clusterCentre;
+  };
+  SourceGeometry sourceGeometry() const;
+  // A receiver's centre and normal (zero for a cluster: no orientation known).
+  void receiverGeometry(ElementId id, const SourceGeometry& g, Vec3* centre, Vec3* normal) const;
+  // c_S and v_S of MixtureShareModel for one entry.
+  LinkSpread spreadOf(Vec3 receiverCentre, Vec3 receiverNormal, const MixtureEntry& entry,
+                      const SourceGeometry& g) const;
 
   const Pass1Solution* solution_;
   // Per element, what the descents read: leafAt by position, samplePoint by power. Four

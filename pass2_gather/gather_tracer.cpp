@@ -32,7 +32,7 @@ void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* 
 
 float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, ElementId hitLeaf, float distance,
                               float absCosHit) const {
-  const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
+  const float share = GatherMixture::bsdfShare(sources, settings_.alpha, settings_.adaptiveShare);
   if (share >= 1.0f) return bsdfPdf;
   const float link = mixture_.linkPdf(sources, hitLeaf, distance, absCosHit);
   return share * bsdfPdf + (1.0f - share) * link;
@@ -54,7 +54,7 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
                                 float uTechnique, float uSourceChoice, Vec2 uDirection, GatherStep* step,
                                 uint32_t* rays) const {
   const Vec3 origin = scene_.spawnRayOrigin(point, wo);
-  const float share = GatherMixture::bsdfShare(sources, settings_.alpha);
+  const float share = GatherMixture::bsdfShare(sources, settings_.alpha, settings_.adaptiveShare);
   Vec3 direction, target;
   ElementId targetLeaf;
   const bool linkSample = !(uTechnique < share);

@@ -24,6 +24,13 @@ struct Pass2Settings : CameraRenderSettings {
   // mirror room's final.
   // Measured: bench/SPEED_ACCURACY.md, "Pass2Settings::alpha".
   float alpha = 0.7f;
+  // Each gathering point takes its BSDF share from its links' statistics instead of alpha
+  // (pass2_gather/mixture_share.h, --adaptive-mixture): 0.5 where the links' light is
+  // concentrated in a small solid angle (a sun patch), 1 where it is broad, hidden or few
+  // particles describe it. Off: against alpha 0.7 it gained on the office, the Cornell box and
+  // the country kitchen and lost on the sun-patch room, the kitchen and the mirror room.
+  // Measured: bench/SPEED_ACCURACY.md, "An adaptive gather mixture".
+  bool adaptiveShare = false;
   // Smallest alpha accepted (--alpha, pass 2): the BSDF share finds the light pass 1 missed.
   static constexpr float kMinAlpha = 1e-3f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)

@@ -99,6 +99,7 @@ TEST(OptionsTable, HelpShowsTheSettingsDefaults) {
   EXPECT_EQ(std::stoi(defaultOf("--resolution")), kDefaultImageWidth);
   const auto onOff = [](bool on) { return on ? "on" : "off"; };
   EXPECT_EQ(defaultOf("--mirror-light"), onOff(gather.mirrorLight));
+  EXPECT_EQ(defaultOf("--adaptive-mixture"), onOff(gather.adaptiveShare));
   EXPECT_EQ(defaultOf("--glass-light"), onOff(gather.glassLight));
   EXPECT_EQ(defaultOf("--roulette-cv"), onOff(gather.rouletteControlVariate));
   EXPECT_EQ(defaultOf("--caustic-standin"), onOff(gather.causticStandIn));
@@ -282,7 +283,8 @@ TEST(OptionsTable, UnknownFlagsAreRefused) {
 TEST(OptionsTable, ValuesReachTheOptions) {
   const RenderOptions render = parseRenderOptions({"scene.gltf", "--method", "guided", "--spp", "8", "-o", "a.exr",
                                                    "--output", "b.png", "--camera", "all", "--resolution", "32x24",
-                                                   "--mirror-light", "off", "--eps", "1e-3", "-q", "--pass1-share",
+                                                   "--mirror-light", "off", "--adaptive-mixture", "on", "--eps",
+                                                   "1e-3", "-q", "--pass1-share",
                                                    "0.5", "--seed", "18446744073709551615"});
   EXPECT_EQ(render.scene, "scene.gltf");
   EXPECT_EQ(render.method, "guided");
@@ -292,6 +294,7 @@ TEST(OptionsTable, ValuesReachTheOptions) {
   EXPECT_EQ(render.width, 32);
   EXPECT_EQ(render.height, 24);
   EXPECT_EQ(render.mirrorLight, false);
+  EXPECT_EQ(render.adaptiveShare, true);
   EXPECT_EQ(render.pass1.eps, 1e-3f);
   EXPECT_TRUE(render.quiet);
   EXPECT_EQ(render.pass1TimeShare, 0.5);

@@ -25,11 +25,12 @@ struct Agreement {
 
 // Welch z per pixel channel between guided and path images of `scene`, K seeds each.
 Agreement compareGuidedWithPath(const RenderScene& scene, int guidedSpp, int pathSpp,
-                                const Camera& camera = kCornellCamera) {
+                                const Camera& camera = kCornellCamera, bool adaptiveShare = false) {
   const Pass1Solution solution = pass2test::solve(scene, 300'000);
   std::vector<RenderedImage> guided, path;
   for (int k = 0; k < kSeeds; ++k) {
-    const Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kWidth, kHeight, guidedSpp, 100 + uint64_t(k));
+    Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kWidth, kHeight, guidedSpp, 100 + uint64_t(k));
+    s.adaptiveShare = adaptiveShare;
     guided.push_back(pass2test::renderPass2(scene, solution, camera, s).image);
     path.push_back(pass2test::renderPath(scene, camera, kWidth, kHeight, pathSpp, 200 + uint64_t(k)).image);
   }
@@ -115,6 +116,19 @@ TEST(Pass2Guided, AgreesWithThePathTracerInTheOffice) {
   const Camera camera = selectCamera(d, "");
   const RenderScene scene(std::move(d));
   const Agreement a = compareGuidedWithPath(scene, 32, 32, camera);
+  EXPECT_LT(a.failingShare, 0.01);
+  EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
+}
+
+// The sun-patch room of scenes/stress: one sunlit floor patch lights the rest, so most
+// gathering points take a low adaptive BSDF share (mixture_share.h, on here); the image
+// stays the path tracer's.
+TEST(Pass2Guided, AgreesWithThePathTracerInTheSunPatchRoom) {
+  SceneDescription d = loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "stress" / "sun-patch" /
+                                     "sun-patch.gltf");
+  const Camera camera = selectCamera(d, "room");
+  const RenderScene scene(std::move(d));
+  const Agreement a = compareGuidedWithPath(scene, 32, 64, camera, true);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }

@@ -10,6 +10,7 @@
 #include "core/sampling.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/gather_tracer.h"
+#include "pass2_gather/mixture_share.h"
 #include "pass2_test_util.h"
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
@@ -55,6 +56,7 @@ class Pass2Mixture : public ::testing::Test {
     delete solution_;
     delete scene_;
   }
+  static void expectPdfIntegratesToWhatTheSamplerProduces(bool adaptive);
   static RenderScene* scene_;
   static Pass1Solution* solution_;
 };
@@ -62,14 +64,24 @@ RenderScene* Pass2Mixture::scene_ = nullptr;
 Pass1Solution* Pass2Mixture::solution_ = nullptr;
 
 // Integral of the mixture pdf over the sphere (stratified directions, sum pdf 4 pi / N)
-// against alpha + (1 - alpha) * (share of link samples whose point is the first hit), the
-// latter from the sampler itself: the two computations share only the region test.
+// against share + (1 - share) * (share of link samples whose point is the first hit), the
+// latter from the sampler itself: the two computations share only the region test. With a
+// fixed share (alpha) and with each point's adaptive one.
 TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
+  expectPdfIntegratesToWhatTheSamplerProduces(false);
+}
+
+TEST_F(Pass2Mixture, AdaptiveSharePdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
+  expectPdfIntegratesToWhatTheSamplerProduces(true);
+}
+
+void Pass2Mixture::expectPdfIntegratesToWhatTheSamplerProduces(bool adaptive) {
   const GatherMixture mixture(*solution_);
   const LightSampler lights(*scene_);
   const PinholeCamera camera(pass2test::kCornellCamera, 8, 8);
   Pass2Settings settings;
   settings.alpha = 0.3f;
+  settings.adaptiveShare = adaptive;
   const GatherTracer tracer(*scene_, lights, mixture, camera, settings);
   const Vec3 centre(0.278f, 0.274f, 0.28f);
   const Vec3 targets[] = {{0.278f, 0.0f, 0.28f}, {0.30f, 0.30f, 0.559f}, {0.02f, 0.0f, 0.54f}, {0.0f, 0.5f, 0.03f}};
@@ -103,7 +115,12 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
     }
     const double acceptance = double(visible) / linkSamples;
     EXPECT_GT(acceptance, 0.5);  // the test means something only if most link samples count
-    const double expectedIntegral = settings.alpha + (1.0 - settings.alpha) * acceptance;
+    const double share = GatherMixture::bsdfShare(sources, settings.alpha, adaptive);
+    if (adaptive) {
+      EXPECT_GE(share, MixtureShareModel::kMinShare);
+    }
+    EXPECT_LE(share, 1.0);
+    const double expectedIntegral = share + (1.0 - share) * acceptance;
 
     // The pdf, integrated over stratified uniform directions.
     const int nCos = 500, nPhi = 1000;
@@ -124,7 +141,8 @@ TEST_F(Pass2Mixture, PdfIntegratesOverTheSphereToWhatTheSamplerProduces) {
     integral *= 4.0 * kPi / (double(nCos) * nPhi);
     // Stratified integration and 1e5 Bernoulli samples: both errors are ~0.1-0.2%; measured
     // differences 0.0000-0.0014 at the four points.
-    std::printf("mixture pdf integral %.4f, expected %.4f (acceptance %.4f, %zu entries)\n", integral, expectedIntegral, acceptance, entryCount);
+    std::printf("mixture pdf integral %.4f, expected %.4f (share %.3f, acceptance %.4f, %zu entries)\n", integral,
+                expectedIntegral, share, acceptance, entryCount);
     EXPECT_NEAR(integral, expectedIntegral, 0.005) << "acceptance " << acceptance << ", target (" << target.x << ", "
                                                    << target.y << ", " << target.z << ")";
   }
