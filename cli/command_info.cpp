@@ -136,6 +136,7 @@ int describeSolution(const std::filesystem::path& file, std::ostream& out) {
   out << "  max specular depth: " << s.maxSpecularDepth << "\n";
   out << "  clusters: " << yesNo(s.useClusters) << "\n";
   out << "  max links per element: " << s.maxLinksPerElement << "\n";
+  out << "  memory limit bytes: " << s.memoryLimitBytes << "\n";
   out << "outcome:\n";
   out << "  iterations: " << t.iterations << "\n";
   out << "  incremental iterations: " << t.incrementalIterations << "\n";

@@ -69,7 +69,8 @@ struct Pass1Settings {
   uint32_t maxLinksPerElement = 24;
   // What pass 1 may allocate itself (pass1_hmcr/memory_budget.h), bytes; 0: the default,
   // half of the machine's memory (or of the cgroup limit). Near it pass 1 stops refining,
-  // caps links lower and shoots fewer particles per iteration. Not kept in the solution file.
+  // caps links lower and shoots fewer particles per iteration. The solution file keeps the
+  // limit used.
   uint64_t memoryLimitBytes = 0;
 };
 

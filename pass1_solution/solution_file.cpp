@@ -121,6 +121,7 @@ void writeSettings(Writer& w, const Pass1Settings& s) {
   w.put(s.incrementalParticleShare), w.put(s.timedParticlesPerIteration), w.put(uint8_t(s.timedIterationsCoverPatches));
   w.put(s.incrementalUnshotFraction), w.put(s.maxIterations);
   w.put(int32_t(s.maxSpecularDepth)), w.put(uint8_t(s.useClusters)), w.put(s.maxLinksPerElement);
+  w.put(s.memoryLimitBytes);
 }
 
 Pass1Settings readSettings(Reader& r) {
@@ -141,6 +142,7 @@ Pass1Settings readSettings(Reader& r) {
   s.maxSpecularDepth = r.get<int32_t>();
   s.useClusters = r.get<uint8_t>() != 0;
   s.maxLinksPerElement = r.get<uint32_t>();
+  s.memoryLimitBytes = r.get<uint64_t>();
   return s;
 }
 

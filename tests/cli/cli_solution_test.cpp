@@ -137,7 +137,9 @@ TEST(CliSolution, InfoShowsTheSettingsItWasComputedWith) {
   const auto dir = freshTestDir("solution-info");
   writeRoom(dir, "room", RoomEdits{});
   const CommandResult solve =
-      runTwopass("pass1 room.gltf -o room.tp1 --particles 30000 --seed 7 --eps 0.002 --min-area 1e-5 -q", dir);
+      runTwopass("pass1 room.gltf -o room.tp1 --particles 30000 --seed 7 --eps 0.002 --min-area 1e-5 "
+                 "--memory-limit 3G -q",
+                 dir);
   ASSERT_EQ(solve.exitCode, 0) << solve.err;
   const CommandResult info = runTwopass("info room.tp1", dir);
   ASSERT_EQ(info.exitCode, 0) << info.err;
@@ -148,6 +150,7 @@ TEST(CliSolution, InfoShowsTheSettingsItWasComputedWith) {
   EXPECT_EQ(float(infoValue(info.out, "min area fraction")), 1e-5f) << info.out;
   EXPECT_EQ(infoValue(info.out, "time budget"), 0.0) << info.out;
   EXPECT_EQ(infoValue(info.out, "max links per element"), 24.0) << info.out;
+  EXPECT_EQ(infoValue(info.out, "memory limit bytes"), 3.0 * 1024 * 1024 * 1024) << info.out;
   EXPECT_EQ(infoText(info.out, "clusters"), "yes") << info.out;
   // How it ended: within the budget, in whole iterations.
   const double shot = infoValue(info.out, "particles shot"), iterations = infoValue(info.out, "iterations");

@@ -87,6 +87,7 @@ TEST_F(Pass1SolutionFile, RoundTripKeepsEveryBit) {
   EXPECT_EQ(a.maxSpecularDepth, b.maxSpecularDepth);
   EXPECT_EQ(a.useClusters, b.useClusters);
   EXPECT_EQ(a.maxLinksPerElement, b.maxLinksPerElement);
+  EXPECT_EQ(a.memoryLimitBytes, b.memoryLimitBytes);
   EXPECT_EQ(loaded.statistics.particles, s.statistics.particles);
   EXPECT_EQ(loaded.statistics.iterations, s.statistics.iterations);
   EXPECT_EQ(loaded.statistics.unshotFraction, s.statistics.unshotFraction);
