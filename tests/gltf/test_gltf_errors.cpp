@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "tests/gltf/gltf_test_util.h"
+#include "tests/png_crc.h"
 
 namespace twopass::gltf_test {
 namespace {
@@ -236,14 +237,7 @@ TEST(GltfFiles, UrisStayInsideTheSceneFolderUnlessAllowed) {
   expectMessage(withImage("img-bad.gltf", "garbage.png"), {"img-bad.gltf", "/images/0", "cannot decode"});
 }
 
-uint32_t crc32(const uint8_t* data, size_t n) {
-  uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    c ^= data[i];
-    for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-  }
-  return ~c;
-}
+uint32_t crc32(const uint8_t* data, size_t n) { return test::pngCrc32(data, n); }
 
 // A PNG header claiming 100000 x 100000 texels (30 GB as floats) must be refused before
 // anything that size is allocated.

@@ -13,18 +13,12 @@
 #include "core/error.h"
 #include "image/image_output.h"
 #include "tests/image/test_support.h"
+#include "tests/png_crc.h"
 
 namespace twopass {
 namespace {
 
-uint32_t crc32(const uint8_t* data, size_t n) {
-  uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    c ^= data[i];
-    for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-  }
-  return ~c;
-}
+uint32_t crc32(const uint8_t* data, size_t n) { return test::pngCrc32(data, n); }
 
 // A PNG whose header claims width x height RGB pixels (IHDR, an empty IDAT, IEND).
 std::vector<uint8_t> pngHeader(uint32_t width, uint32_t height) {
