@@ -144,9 +144,10 @@ Rgb GatherTracer::unshotLight(const SurfacePoint& start, Vec3 startWo, Rgb throu
   float radianceScale = 1.0f;
   SurfacePoint point = start;
   Vec3 wo = startWo;
+  const std::vector<Material>& materials = scene_.description().materials;
+  const Material* material = &materials[point.material];
   for (int bounce = 0; bounce < settings_.maxDepth; ++bounce) {
-    const Material& material = scene_.description().materials[point.material];
-    const Bsdf bsdf(material.kind, scene_.baseColor(point), material.ior, point.shadingNormal, point.geometricNormal);
+    const Bsdf bsdf(material->kind, scene_.baseColor(point), material->ior, point.shadingNormal, point.geometricNormal);
     const float uLobe = sampler.nextUnstratified1D();
     const Vec2 uDirection{sampler.nextUnstratified1D(), sampler.nextUnstratified1D()};
     const std::optional<BsdfSample> s = bsdf.sample(wo, uLobe, uDirection, TransportMode::Radiance);
@@ -159,7 +160,8 @@ Rgb GatherTracer::unshotLight(const SurfacePoint& start, Vec3 startWo, Rgb throu
     if (!hit) break;
     point = scene_.surfacePoint(ray, *hit);
     wo = -normalize(ray.direction);
-    if (scene_.description().materials[point.material].kind == MaterialKind::Diffuse) {
+    material = &materials[point.material];
+    if (material->kind == MaterialKind::Diffuse) {
       const ElementId leaf = mixture_.leafAt(point.triangle, hit->b1, hit->b2, point.frontFace);
       light += weight * solution_.unshotRadiosityOf(leaf) * kInvPi;
     }

@@ -1,6 +1,7 @@
 #include "report/page_payload.h"
 
 #include <Imath/half.h>
+#include <OpenImageIO/strutil.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -105,19 +106,8 @@ std::vector<std::uint8_t> gunzipBytes(const std::vector<std::uint8_t>& bytes) {
 }
 
 std::string base64(const std::vector<std::uint8_t>& bytes) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string text;
-  text.reserve((bytes.size() + 2) / 3 * 4);
-  for (std::size_t at = 0; at < bytes.size(); at += 3) {
-    const std::size_t left = bytes.size() - at;
-    const std::uint32_t group = std::uint32_t(bytes[at]) << 16 | (left > 1 ? std::uint32_t(bytes[at + 1]) << 8 : 0) |
-                                (left > 2 ? std::uint32_t(bytes[at + 2]) : 0);
-    text += kAlphabet[group >> 18 & 63];
-    text += kAlphabet[group >> 12 & 63];
-    text += left > 1 ? kAlphabet[group >> 6 & 63] : '=';
-    text += left > 2 ? kAlphabet[group & 63] : '=';
-  }
-  return text;
+  return OIIO::Strutil::base64_encode(
+      OIIO::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace twopass

@@ -16,6 +16,14 @@ const char* useName(AccessorUse use) {
   return "";
 }
 
+// Integers read as [0, 1] or [-1, 1] (KHR_mesh_quantization allows signed ones too).
+bool isNormalizedInteger(const tinygltf::Accessor& a) {
+  return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+                          a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
+}
+
 bool typeFits(const tinygltf::Accessor& a, AccessorUse use) {
   switch (use) {
     case AccessorUse::Position:
@@ -24,11 +32,8 @@ bool typeFits(const tinygltf::Accessor& a, AccessorUse use) {
     case AccessorUse::TexCoord:
       if (a.type != TINYGLTF_TYPE_VEC2) return false;
       if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) return true;
-      // Integer texture coordinates must be normalized (KHR_mesh_quantization allows signed).
-      return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
+      // Integer texture coordinates must be normalized.
+      return isNormalizedInteger(a);
     case AccessorUse::Indices:
       return a.type == TINYGLTF_TYPE_SCALAR && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
@@ -38,10 +43,7 @@ bool typeFits(const tinygltf::Accessor& a, AccessorUse use) {
     case AccessorUse::KeyRotation:
       if (a.type != TINYGLTF_TYPE_VEC4) return false;
       if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) return true;
-      return a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
-                              a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT);
+      return isNormalizedInteger(a);
   }
   return false;
 }
