@@ -9,36 +9,30 @@
 namespace twopass {
 
 void DepositMix::grow(size_t elementCount, size_t capacity) {
-  if (inside_.size() >= elementCount) return;
+  if (power_.size() >= elementCount) return;
   // Once to the arena's capacity, not by doubling: on the country kitchen the second
-  // iteration's reallocation and copy of four 1M-entry arrays cost 60 ms.
-  if (inside_.capacity() < elementCount) {
+  // iteration's reallocation and copy of 1M-entry arrays cost tens of ms.
+  if (power_.capacity() < elementCount) {
     capacity = std::max(capacity, elementCount);
-    inside_.reserve(capacity), stopped_.reserve(capacity), sum_.reserve(capacity), cover_.reserve(capacity);
+    stopped_.reserve(capacity), power_.reserve(capacity);
   }
-  inside_.resize(elementCount, 0);
   stopped_.resize(elementCount, 0);
-  sum_.resize(elementCount, Rgb64{});
-  cover_.resize(elementCount, Rgb64{});
+  power_.resize(elementCount, Rgb64{});
 }
 
 void DepositMix::resolve(const ElementHierarchy& h, const std::vector<Rgb64>& received) {
   const auto& elements = h.elements();
   const auto& patches = h.patches();
   grow(elements.size(), elements.capacity());
-  // Calls f on every element from the root down to the leaf holding uv.
-  auto walk = [&](const Pending& p, auto&& f) {
+  auto leafHolding = [&](const Pending& p) {
     const bool isQuad = patches[elements[p.root].patch].isQuad;
-    Vec2 st = p.uv;
+    Vec2 st = p.uv;  // from the root down to the leaf holding the hit
     uint32_t e = p.root;
-    for (;;) {
-      f(e);
-      if (elements[e].isLeaf()) return;
-      e = elements[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
-    }
+    while (!elements[e].isLeaf()) e = elements[e].firstChild + uint32_t(ElementHierarchy::childContaining(isQuad, st));
+    return e;
   };
-  // Each patch side's tree on its own (a walk never leaves its root's tree), its deposits in
-  // their given order: every element's sums in the same order as one serial pass, so the same
+  // Each patch side's tree on its own (a hit never leaves its root's tree), its deposits in
+  // their given order: every leaf's sum in the same order as one serial pass, so the same
   // bits for any thread count.
   std::vector<std::pair<uint32_t, uint32_t>> byRoot(pending_.size());  // (root, deposit)
   tbb::parallel_for(size_t(0), pending_.size(), [&](size_t i) { byRoot[i] = {pending_[i].root, uint32_t(i)}; });
@@ -50,44 +44,18 @@ void DepositMix::resolve(const ElementHierarchy& h, const std::vector<Rgb64>& re
   tbb::parallel_for(tbb::blocked_range<size_t>(0, treeStarts.size() - 1, 16), [&](const tbb::blocked_range<size_t>& trees) {
     for (size_t t = trees.begin(); t < trees.end(); ++t) {
       const size_t begin = treeStarts[t], end = treeStarts[t + 1];
+      for (size_t i = begin; i < end; ++i) ++stopped_[pending_[byRoot[i].second].stop];
       for (size_t i = begin; i < end; ++i) {
         const Pending& p = pending_[byRoot[i].second];
-        ++stopped_[p.stop];
-        walk(p, [&](uint32_t e) { ++inside_[e]; });
+        const Rgb64& pooled = received[p.stop];
+        const double share = 1.0 / double(stopped_[p.stop]);
+        Rgb64& sum = power_[leafHolding(p)];
+        sum.r += pooled.r * share, sum.g += pooled.g * share, sum.b += pooled.b * share;
       }
-      for (size_t i = begin; i < end; ++i) {
-        const Pending& p = pending_[byRoot[i].second];
-        const Rgb64& power = received[p.stop];
-        const double scale = double(inside_[p.stop]) / (double(elements[p.stop].area) * double(stopped_[p.stop]));
-        const Rgb64 density{power.r * scale, power.g * scale, power.b * scale};
-        bool covering = false;  // from the stop element down
-        walk(p, [&](uint32_t e) {
-          covering = covering || e == p.stop;
-          for (Rgb64* s : {&sum_[e], covering ? &cover_[e] : nullptr})
-            if (s) s->r += density.r, s->g += density.g, s->b += density.b;
-        });
-      }
+      for (size_t i = begin; i < end; ++i) stopped_[pending_[byRoot[i].second].stop] = 0;
     }
   });
   pending_.clear();
-}
-
-Rgb DepositMix::treeScale(const ElementHierarchy& h, uint32_t root, const std::vector<Rgb64>& received) const {
-  const auto& elements = h.elements();
-  Rgb64 deposited, mixed;
-  auto visit = [&](auto&& self, uint32_t e, Rgb fallback) -> void {
-    const Rgb own = densityOr(e, fallback);
-    deposited.r += received[e].r, deposited.g += received[e].g, deposited.b += received[e].b;
-    if (elements[e].isLeaf()) {
-      const double area = elements[e].area;
-      mixed.r += area * own.x, mixed.g += area * own.y, mixed.b += area * own.z;
-      return;
-    }
-    for (uint32_t k = 0; k < 4; ++k) self(self, elements[e].firstChild + k, coveringOr(e, fallback));
-  };
-  visit(visit, root, Rgb(0.0f));
-  auto ratio = [](double a, double b) { return b > 0 ? float(a / b) : 0.0f; };
-  return {ratio(deposited.r, mixed.r), ratio(deposited.g, mixed.g), ratio(deposited.b, mixed.b)};
 }
 
 }  // namespace twopass

@@ -45,8 +45,8 @@ class Solver {
   bool descendsPastOccluder(uint32_t element);  // tests the element on first use
   void applyRecords(const std::vector<ParticleRecord>& records, std::vector<LinkDeposit>& deposits);
   void pushPull(Phase phase, double regularWeight, double newWeight);
-  uint64_t pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb scale, Phase phase, float keep, float fresh,
-                           double totals[4], uint8_t& activity);
+  uint64_t pushPullElement(uint32_t e, Rgb fromCluster, Phase phase, float keep, float fresh, double totals[4],
+                           uint8_t& activity);
   void rescanActivity();  // every patch's activity flags and source marks from scratch
 
   const RenderScene& scene_;
@@ -200,8 +200,8 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
 
 // Returns the deposits made at e and below (all iterations); ORs the patch activity flags of
 // e and below into `activity` and sets their source marks.
-uint64_t Solver::pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb scale, Phase phase, float keep,
-                                 float fresh, double totals[4], uint8_t& activity) {
+uint64_t Solver::pushPullElement(uint32_t e, Rgb fromCluster, Phase phase, float keep, float fresh, double totals[4],
+                                 uint8_t& activity) {
   auto noteActivity = [&] {
     sourceMarks_[e] = !isBlack(unshot_[e]);
     const bool lit = !isBlack(sol_.radiosity[e]) || !isBlack(sol_.irradiance[e]);
@@ -209,13 +209,12 @@ uint64_t Solver::pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb 
   };
   const SurfaceElement element = sol_.hierarchy.elements()[e];
   const float area = element.area;
-  // The patch tree's share by the level densities of the hits inside (deposit_mix.h); the
-  // clusters' uniformly.
-  const Rgb own = mix_.densityOr(e, fallback), forChildren = mix_.coveringOr(e, fallback);
-  mix_.clear(e);
   received_[e] = Rgb64{};
   if (element.isLeaf()) {
-    const Rgb irradiance = fromCluster + own * scale;
+    // The patch tree's share from the hits inside the leaf (deposit_mix.h); the clusters'
+    // uniformly.
+    const Rgb irradiance = fromCluster + mix_.leafIrradiance(sol_.hierarchy, e);
+    mix_.clear(e);
     const Patch& patch = sol_.hierarchy.patches()[element.patch];
     const Rgb reflected = patch.albedo * irradiance;
     totals[0] += double(area) * sumComponents(irradiance - reflected);
@@ -240,7 +239,7 @@ uint64_t Solver::pushPullElement(uint32_t e, Rgb fromCluster, Rgb fallback, Rgb 
   uint64_t childHits[4], hits = hits_[e];
   for (uint32_t k = 0; k < 4; ++k) {
     const uint32_t c = element.firstChild + k;
-    childHits[k] = pushPullElement(c, fromCluster, forChildren, scale, phase, keep, fresh, totals, activity);
+    childHits[k] = pushPullElement(c, fromCluster, phase, keep, fresh, totals, activity);
     hits += childHits[k];
     b += sol_.radiosity[c];
     h += sol_.irradiance[c];
@@ -307,12 +306,10 @@ void Solver::pushPull(Phase phase, double regularWeight, double newWeight) {
       const uint32_t p = visited_[i];
       if (!h.patches()[p].diffuse) continue;
       uint8_t activity = 0;
-      pushPullElement(p, fromCluster_[i], Rgb(0.0f), mix_.treeScale(h, p, received_), phase, keep, fresh,
-                      &totals_[4 * i], activity);
+      pushPullElement(p, fromCluster_[i], phase, keep, fresh, &totals_[4 * i], activity);
       const uint32_t back = h.rootOf(p, true);
       if (back != kNoIndex)
-        pushPullElement(back, Rgb(0.0f), Rgb(0.0f), mix_.treeScale(h, back, received_), phase, keep, fresh,
-                        &totals_[4 * i], activity);
+        pushPullElement(back, Rgb(0.0f), phase, keep, fresh, &totals_[4 * i], activity);
       activity_.setFlags(p, activity);
     }
   });

@@ -225,7 +225,7 @@ namespace {
 // in small elements and far light in large ones; spread uniformly, each level's pool put far
 // light onto the edge strips near light already fills. Measured (rho 0.7, 1M particles,
 // single-sided): leaves within 1/16 m of an edge +10%, 1/8 to 1/4 m -3.2%. With each hit
-// taking the level density of its pool (pass1_hmcr/deposit_mix.h): every strip within 0.4%.
+// counted in the leaf holding it (pass1_hmcr/deposit_mix.h): every strip within 0.4%.
 // A strip holding a fraction f of the area gets about f N of the N particles' hits, so its
 // mean has relative sigma rho sqrt((1 - f) / (f N)) at most (the emission has no noise).
 TEST(ClosedCubeEdges, LeavesAlongEdgesAndCornersHoldTheExactRadiance) {

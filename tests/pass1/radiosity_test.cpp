@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "pass1_hmcr/pass1_solver.h"
@@ -16,7 +17,6 @@ using pass1test::diffuse;
 struct FurnaceCase {
   float albedo;
   float eps;
-  float elementTolerance;  // relative, any leaf
 };
 
 class Pass1Furnace : public ::testing::TestWithParam<FurnaceCase> {};
@@ -36,9 +36,10 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
   const Pass1Solution s = solvePass1(scene, settings);
   const double expected = exitance / (1.0 - rho);
 
-  double weighted = 0, area = 0, worst = 0, worstArea = 0;
+  double weighted = 0, area = 0, zSquares = 0, worstZ = 0, worstArea = 0;
   size_t leaves = 0;
   const auto& elements = s.hierarchy.elements();
+  const double totalArea = 6.0;
   for (uint32_t e = 0; e < elements.size(); ++e) {
     // Front sides are the enclosure; a back side exists only if a stray particle (one in
     // millions, through an edge) reached it.
@@ -47,16 +48,24 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
     const double b = s.radiosity[e].x;
     weighted += b * elements[e].area;
     area += elements[e].area;
-    if (std::fabs(b / expected - 1.0) > worst) {
-      worst = std::fabs(b / expected - 1.0);
-      worstArea = elements[e].area;
-    }
     EXPECT_EQ(s.radiosity[e].x, s.radiosity[e].y);  // grey in, grey out
+    // The leaf's error in standard errors: its hits are Poisson with mean N A / A_total
+    // (uniform irradiance; every particle of an iteration carries the same power), so the
+    // reflected part rho B of its value has relative sigma 1 / sqrt(hits).
+    const double hits = double(s.statistics.particles) * elements[e].area / totalArea;
+    const double z = (b / expected - 1.0) / (rho / std::sqrt(hits));
+    zSquares += z * z;
+    if (std::fabs(z) > worstZ) worstZ = std::fabs(z), worstArea = elements[e].area;
   }
   // The closed furnace loses no power, so the mean is exact but for the light still unshot
   // when the incremental phase ends (Pass1Settings::incrementalUnshotFraction).
   EXPECT_NEAR(weighted / area, expected, 0.001 * expected) << area << " m^2 of leaves";
-  EXPECT_LT(worst, GetParam().elementTolerance) << leaves << " leaves, worst " << worst << " of area " << worstArea << ", " << s.statistics.incrementalIterations << " incremental of " << s.statistics.iterations << " iterations";
+  // Every leaf within 5 sigma, and the leaves' mean squared z (a chi-square over the number of
+  // leaves) no larger than noise allows: a bias along edges or corners, or noise beyond the
+  // hit count's, fails it.
+  EXPECT_LT(worstZ, 5.0) << leaves << " leaves, worst of area " << worstArea;
+  EXPECT_LT(zSquares / double(leaves), 1.3) << leaves << " leaves, " << s.statistics.incrementalIterations
+                                            << " incremental of " << s.statistics.iterations << " iterations";
 
   // The oracle never splits an element whose power bound is already below eps Phi_max:
   // E_est <= B_src (the form-factor estimate is below 1), B_src <= max B, so every split
@@ -73,15 +82,13 @@ TEST_P(Pass1Furnace, RadiosityIsEmissionOverOneMinusAlbedo) {
 // 3e6 particles, 2e5 per iteration: at rho 0.9 the incremental phase takes about 2e6 of
 // them, so it finishes and the mean is a test of the light left unshot at its end (0.1%
 // allowed; with the old 1% threshold the mean came out -0.15% at rho 0.5 and -0.84% at rho
-// 0.9, now -0.02% and -0.08%). The element tolerances are set by two measured effects:
-// noise (eps 5e-4 gives 1e-3..6e-5 m^2 leaves with a few hundred hits or fewer: measured
-// worst of ~11000 leaves 52% at rho 0.9, a 6e-5 m^2 leaf) and the hierarchical
-// approximation (coarse deposits from far sources are spread uniformly, so corner leaves,
-// which really see less of the far walls, come out 11-14% high; measured worst at eps 5e-3:
-// 23%). Loose; the mean is the tight check.
+// 0.9, now -0.02% and -0.08%). Per leaf (2600-9400 leaves at eps 5e-4, 400-2300 at 5e-3),
+// measured: mean z^2 1.03 / 0.74 / 0.94 / 0.43 and worst |z| 3.7 / 3.6 / 3.0 / 2.8 in the order
+// below. (Before leaf densities (pass1_hmcr/deposit_mix.h) the tolerance was 30-60% of the
+// value per leaf: pooled deposits had no per-leaf error model.)
 INSTANTIATE_TEST_SUITE_P(Albedos, Pass1Furnace,
-                         ::testing::Values(FurnaceCase{0.5f, 5e-4f, 0.45f}, FurnaceCase{0.9f, 5e-4f, 0.6f},
-                                           FurnaceCase{0.5f, 5e-3f, 0.30f}, FurnaceCase{0.9f, 5e-3f, 0.30f}));
+                         ::testing::Values(FurnaceCase{0.5f, 5e-4f}, FurnaceCase{0.9f, 5e-4f}, FurnaceCase{0.5f, 5e-3f},
+                                           FurnaceCase{0.9f, 5e-3f}));
 
 TEST(Pass1Mirror, LightReachesAWallOnlyThroughAMirror) {
   // Emitter E = [0,1]x[0,1] and receiver R = [1,2]x[0,1], both in the plane z = 0 facing
