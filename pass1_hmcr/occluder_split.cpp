@@ -99,13 +99,54 @@ bool patchesSeeEachOther(const RenderScene& scene, const ElementHierarchy& hiera
   return !segmentBlocked(scene, from, to);
 }
 
+namespace {
+
+// A cluster's tests (occluder_split.h): a leaf's member roots and member pairs; an interior
+// cluster's children and its pairs across them (all, or a fixed hashed sample).
+// `childReceives(c)` and `rootCrossed(patch)` answer for the parts below. childrenFirst: ask
+// the children before tracing pairs (cheap when they are known, as bottom-up); otherwise
+// after (asking them may mean testing their subtrees).
+template <typename ChildReceives, typename RootCrossed>
+bool clusterPassesTests(const RenderScene& scene, const ElementHierarchy& hierarchy, uint32_t c, bool childrenFirst,
+                        ChildReceives&& childReceives, RootCrossed&& rootCrossed, uint64_t* rays) {
+  const auto& clusters = hierarchy.clusters();
+  const auto& order = hierarchy.clusterPatchOrder();
+  const Cluster& cluster = clusters[c];
+  bool ok = true;
+  if (cluster.firstChild == kNoIndex) {
+    const uint32_t first = cluster.firstPatch, end = first + cluster.patchCount;
+    for (uint32_t i = first; i < end && ok; ++i) ok = !rootCrossed(order[i]);
+    for (uint32_t i = first; i < end && ok; ++i)
+      for (uint32_t j = i + 1; j < end && ok; ++j) ok = patchesSeeEachOther(scene, hierarchy, order[i], order[j], rays);
+    return ok;
+  }
+  auto childrenReceive = [&] { return childReceives(cluster.firstChild) && childReceives(cluster.firstChild + 1); };
+  if (childrenFirst && !childrenReceive()) return false;
+  const Cluster& a = clusters[cluster.firstChild];
+  const Cluster& b = clusters[cluster.firstChild + 1];
+  const uint64_t pairs = uint64_t(a.patchCount) * b.patchCount;
+  if (pairs <= kClusterPairsTested) {
+    for (uint32_t i = 0; i < a.patchCount && ok; ++i)
+      for (uint32_t j = 0; j < b.patchCount && ok; ++j)
+        ok = patchesSeeEachOther(scene, hierarchy, order[a.firstPatch + i], order[b.firstPatch + j], rays);
+  } else {
+    for (uint32_t t = 0; t < kClusterPairsTested && ok; ++t) {
+      const uint64_t hash = mix64(mix64(uint64_t(c)) ^ t);
+      const uint32_t i = uint32_t((hash & 0xffffffffu) % a.patchCount);
+      const uint32_t j = uint32_t((hash >> 32) % b.patchCount);
+      ok = patchesSeeEachOther(scene, hierarchy, order[a.firstPatch + i], order[b.firstPatch + j], rays);
+    }
+  }
+  return ok && (childrenFirst || childrenReceive());
+}
+
+}  // namespace
+
 std::vector<uint8_t> computeClusterReceivers(const RenderScene& scene, const ElementHierarchy& hierarchy,
                                              const std::vector<uint8_t>& patchRootCrossed, uint64_t* rays) {
   const auto& clusters = hierarchy.clusters();
-  const auto& order = hierarchy.clusterPatchOrder();
   // Levels bottom-up (children follow their parents in the arena, so a cluster's depth is
-  // its parent's plus one): a cluster is tested only when both its children may receive,
-  // which spares the large clusters of a furnished room most of their rays.
+  // its parent's plus one).
   std::vector<uint32_t> depth(clusters.size(), 0);
   uint32_t maxDepth = 0;
   for (size_t c = 1; c < clusters.size(); ++c) {
@@ -123,41 +164,41 @@ std::vector<uint8_t> computeClusterReceivers(const RenderScene& scene, const Ele
     tbb::parallel_for(tbb::blocked_range<size_t>(0, level.size(), 16), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t k = range.begin(); k < range.end(); ++k) {
         const uint32_t c = level[k];
-        const Cluster& cluster = clusters[c];
-        uint64_t* counter = &clusterRays[c];
-        bool ok = true;
-        if (cluster.firstChild == kNoIndex) {
-          // A leaf: its members' roots, then every member pair.
-          const uint32_t first = cluster.firstPatch, end = first + cluster.patchCount;
-          for (uint32_t i = first; i < end && ok; ++i) ok = !patchRootCrossed[order[i]];
-          for (uint32_t i = first; i < end && ok; ++i)
-            for (uint32_t j = i + 1; j < end && ok; ++j)
-              ok = patchesSeeEachOther(scene, hierarchy, order[i], order[j], counter);
-        } else {
-          // Interior: both children, then pairs across them (all, or a fixed hashed sample).
-          ok = receives[cluster.firstChild] && receives[cluster.firstChild + 1];
-          const Cluster& a = clusters[cluster.firstChild];
-          const Cluster& b = clusters[cluster.firstChild + 1];
-          const uint64_t pairs = uint64_t(a.patchCount) * b.patchCount;
-          if (pairs <= kClusterPairsTested) {
-            for (uint32_t i = 0; i < a.patchCount && ok; ++i)
-              for (uint32_t j = 0; j < b.patchCount && ok; ++j)
-                ok = patchesSeeEachOther(scene, hierarchy, order[a.firstPatch + i], order[b.firstPatch + j], counter);
-          } else {
-            for (uint32_t t = 0; t < kClusterPairsTested && ok; ++t) {
-              const uint64_t hash = mix64(mix64(uint64_t(c)) ^ t);
-              const uint32_t i = uint32_t((hash & 0xffffffffu) % a.patchCount);
-              const uint32_t j = uint32_t((hash >> 32) % b.patchCount);
-              ok = patchesSeeEachOther(scene, hierarchy, order[a.firstPatch + i], order[b.firstPatch + j], counter);
-            }
-          }
-        }
-        receives[c] = ok ? 1 : 0;
+        receives[c] = clusterPassesTests(
+                          scene, hierarchy, c, true, [&](uint32_t child) { return receives[child] != 0; },
+                          [&](uint32_t patch) { return patchRootCrossed[patch] != 0; }, &clusterRays[c])
+                          ? 1
+                          : 0;
       }
     });
   }
   for (uint64_t r : clusterRays) *rays += r;
   return receives;
+}
+
+LazyClusterReceivers::LazyClusterReceivers(const RenderScene& scene, const ElementHierarchy& hierarchy)
+    : scene_(scene), hierarchy_(hierarchy), state_(new std::atomic<uint8_t>[hierarchy.clusters().size()]) {
+  for (size_t c = 0; c < hierarchy.clusters().size(); ++c) state_[c].store(kUntested, std::memory_order_relaxed);
+}
+
+bool LazyClusterReceivers::mayReceive(uint32_t cluster) const {
+  const uint8_t known = state_[cluster].load(std::memory_order_acquire);
+  if (known != kUntested) return known == kReceives;
+  uint64_t rays = 0;
+  const bool ok = clusterPassesTests(
+      scene_, hierarchy_, cluster, false, [this](uint32_t child) { return mayReceive(child); },
+      [&](uint32_t patch) { return elementCrossedByGeometry(scene_, hierarchy_, patch, &rays); }, &rays);
+  // Racing threads compute the same answer; only the one that records it counts its rays.
+  uint8_t expected = kUntested;
+  if (state_[cluster].compare_exchange_strong(expected, ok ? kReceives : kRefused, std::memory_order_acq_rel))
+    rays_.fetch_add(rays, std::memory_order_relaxed);
+  return ok;
+}
+
+std::vector<uint8_t> LazyClusterReceivers::decided() const {
+  std::vector<uint8_t> flags(hierarchy_.clusters().size());
+  for (size_t c = 0; c < flags.size(); ++c) flags[c] = state_[c].load(std::memory_order_acquire) == kReceives ? 1 : 0;
+  return flags;
 }
 
 void computeLeakGuards(ElementHierarchy& hierarchy, const RenderScene& scene) {

@@ -19,7 +19,9 @@
 // is crossed at its root; otherwise deposits go further down (particle_tracer.cpp).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/math.h"
@@ -63,8 +65,30 @@ inline constexpr uint32_t kClusterPairsTested = 32;
 std::vector<uint8_t> computeClusterReceivers(const RenderScene& scene, const ElementHierarchy& hierarchy,
                                              const std::vector<uint8_t>& patchRootCrossed, uint64_t* rays);
 
-// The light-leak guards of a freshly built hierarchy: the occluder state of every diffuse
-// front root (elementCrossedByGeometry) and which clusters may receive.
+// The light-leak guards of a freshly built hierarchy, all at once: the occluder state of
+// every diffuse front root (elementCrossedByGeometry) and which clusters may receive.
 void computeLeakGuards(ElementHierarchy& hierarchy, const RenderScene& scene);
+
+// The same cluster flags decided on first use, for pass 1: it asks only about the clusters
+// its deposits reach (and their subtrees), so a scene pays for the guards its particles use.
+// On the 1M-triangle country kitchen the guards computed all at once were 38% of pass 1's
+// instructions before its first particle. Each flag is a pure function of the geometry, so
+// the flags do not depend on the thread count or on the order of the questions; racing
+// threads may both test a cluster, and only the one that records the answer counts its rays.
+class LazyClusterReceivers {
+ public:
+  LazyClusterReceivers(const RenderScene& scene, const ElementHierarchy& hierarchy);
+  bool mayReceive(uint32_t cluster) const;  // thread-safe
+  uint64_t rays() const { return rays_.load(std::memory_order_relaxed); }
+  // 1 for every cluster decided to receive; 0 for the others and those never asked about.
+  std::vector<uint8_t> decided() const;
+
+ private:
+  static constexpr uint8_t kUntested = 0, kReceives = 1, kRefused = 2;
+  const RenderScene& scene_;
+  const ElementHierarchy& hierarchy_;
+  std::unique_ptr<std::atomic<uint8_t>[]> state_;  // per cluster
+  mutable std::atomic<uint64_t> rays_{0};
+};
 
 }  // namespace twopass

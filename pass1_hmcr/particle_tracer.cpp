@@ -239,7 +239,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
     while (true) {
       // A cluster whose members do not all see each other never receives (its irradiance
       // would reach members on the far side of a wall): go on down its path.
-      if (r < clusterCount && !h.clusterMayReceive(clusterPath[r])) {
+      if (r < clusterCount && ctx.clusterReceivers && !ctx.clusterReceivers->mayReceive(clusterPath[r])) {
         ++r;
         continue;
       }

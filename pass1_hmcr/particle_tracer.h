@@ -15,6 +15,7 @@ namespace twopass {
 
 class RenderScene;
 class LightSampler;
+class LazyClusterReceivers;
 
 // One shooting unit of an iteration, in the order the systematic sampling walks them.
 struct ShootingSource {
@@ -60,6 +61,8 @@ struct IterationContext {
   const std::vector<Vec2>* occluderAnchors = nullptr;
   // Per patch: isExactlyPlanarMirror (how SpecularChain classifies reflections).
   const std::vector<uint8_t>* planarMirrors = nullptr;
+  // Which clusters may receive (occluder_split.h); null: every one.
+  const LazyClusterReceivers* clusterReceivers = nullptr;
 };
 
 ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "core/error.h"
 #include "core/rng.h"
@@ -75,6 +76,7 @@ class Solver {
   float minArea_ = 0;
   MemoryBudget budget_{0};
   uint32_t linkCap_ = 0;  // per receiver: the settings' cap, lowered near the memory limit
+  std::unique_ptr<LazyClusterReceivers> clusterReceivers_;
   // Per-iteration energy sums (sum of RGB, W).
   double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
   double deviation_ = 0, reference_ = 0;
@@ -343,8 +345,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   linkCap_ = used.maxLinksPerElement;
   ElementHierarchy& h = sol_.hierarchy;
   h.build(scene_, used.useClusters);
-  computeLeakGuards(h, scene_);
-  sol_.statistics.rays += h.leakGuardRays();
+  // The light-leak guards as deposits need them: root occluder states in descendsPastOccluder,
+  // the clusters' flags in the particle tracer (occluder_split.h).
+  clusterReceivers_ = std::make_unique<LazyClusterReceivers>(scene_, h);
   planarMirrors_.resize(h.patches().size());
   for (size_t p = 0; p < h.patches().size(); ++p) planarMirrors_[p] = isExactlyPlanarMirror(scene_, h.patches()[p]) ? 1 : 0;
   // A time-bounded run shoots at least one particle per patch per iteration unless told not to
@@ -427,6 +430,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.clusterRadiosity = &clusters_.radiosity();
     ctx.occluderAnchors = &occluderAnchors_;
     ctx.planarMirrors = &planarMirrors_;
+    ctx.clusterReceivers = clusterReceivers_.get();
 
     phaseTime(iteration == 0 ? &Pass1PhaseSeconds::setup : &Pass1PhaseSeconds::sources);
     records.assign(count, ParticleRecord{});
@@ -494,6 +498,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   if (phase == Phase::Incremental) plan.report(stats, stats.unshotFraction, reflectedSoFar / stats.emittedPower);
   // Unfinished: what is still to shoot, so that pass 2 can make up the light it would give.
   if (phase == Phase::Incremental) sol_.unshotRadiosity = unshot_;
+  h.setLeakGuards(clusterReceivers_->decided(), clusterReceivers_->rays());
+  stats.rays += clusterReceivers_->rays();
   sol_.prepareQueries();
   phaseTime(&Pass1PhaseSeconds::finish);
   stats.seconds = elapsed();

@@ -4,6 +4,7 @@
 // level (no dark band one element wide), stay deterministic, and refine only along contact
 // lines (the Cornell box's block footprints), not everywhere.
 #include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <cstring>
@@ -92,6 +93,36 @@ TEST(LightLeakGuards, SomethingHoveringAboveAQuadDoesNotCrossIt) {
     computeLeakGuards(h, scene);
     EXPECT_EQ(h.elements()[0].occluderState, gap > 0 ? kOccluderClear : kOccluderCrossed) << "gap " << gap;
   }
+}
+
+// Pass 1 decides the cluster flags on first use (LazyClusterReceivers): asked in any order,
+// from several threads, they are the flags computed all at once, and a cluster asked about
+// alone tests only its own subtree.
+TEST(LightLeakGuards, FlagsDecidedOnFirstUseAreTheFlagsComputedAtOnce) {
+  const RenderScene scene(lightLeakScene());
+  ElementHierarchy eager;
+  eager.build(scene, true);
+  computeLeakGuards(eager, scene);
+  ElementHierarchy h;
+  h.build(scene, true);
+  const uint32_t count = uint32_t(h.clusters().size());
+  ASSERT_GT(count, 2u);
+  {
+    const LazyClusterReceivers lazy(scene, h);
+    // A leaf cluster alone: its decision asks nothing of the others.
+    uint32_t leaf = 0;
+    while (h.clusters()[leaf].firstChild != kNoIndex) ++leaf;
+    EXPECT_EQ(lazy.mayReceive(leaf), eager.clusterMayReceive(leaf));
+    const std::vector<uint8_t> decided = lazy.decided();
+    for (uint32_t c = 0; c < count; ++c)
+      if (c != leaf) EXPECT_EQ(decided[c], 0) << "cluster " << c << " was decided without being asked";
+  }
+  const LazyClusterReceivers lazy(scene, h);
+  tbb::parallel_for(uint32_t(0), count, [&](uint32_t k) {
+    const uint32_t c = count - 1 - k;  // top-down the other way round
+    EXPECT_EQ(lazy.mayReceive(c), eager.clusterMayReceive(c)) << "cluster " << c;
+  });
+  EXPECT_GT(lazy.rays(), 0u);
 }
 
 TEST(LightLeakGuards, ClustersWhoseMembersCannotSeeEachOtherNeverReceive) {
