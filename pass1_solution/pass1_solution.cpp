@@ -84,6 +84,10 @@ ElementId Pass1Solution::parentOf(ElementId id) const {
     const uint32_t p = hierarchy.clusters()[id.index()].parent;
     return p != kNoIndex ? ElementId::make(ElementKind::Cluster, p) : ElementId{};
   }
+  if (id.kind() == ElementKind::Volume && id.index() < volumes.size()) {
+    const uint32_t p = volumes.elements()[id.index()].parent;
+    return p != kNoIndex ? ElementId::make(ElementKind::Volume, p) : ElementId{};
+  }
   return {};
 }
 
@@ -143,7 +147,13 @@ size_t Pass1Solution::leafCount() const {
 
 size_t Pass1Solution::bytesUsed() const {
   return hierarchy.bytesUsed() + (radiosity.capacity() + irradiance.capacity()) * sizeof(Rgb) + links.bytesUsed() +
-         clusterAreaPrefix_.capacity() * sizeof(double) + corners_.bytesUsed();
+         clusterAreaPrefix_.capacity() * sizeof(double) + corners_.bytesUsed() + volumes.bytesUsed() +
+         volumePower.capacity() * sizeof(Rgb);
+}
+
+Rgb Pass1Solution::inScatteredRadiance(uint32_t volumeElement) const {
+  const float volume = volumes.elements()[volumeElement].volume();
+  return volume > 0 ? volumePower[volumeElement] * (0.25f * kInvPi / volume) : Rgb(0.0f);
 }
 
 void Pass1Solution::prepareQueries() {
@@ -213,6 +223,8 @@ uint64_t hashSolution(const Pass1Solution& solution) {
     add(ends, sizeof ends);
     add(&link.power, sizeof link.power);
   }
+  // Only when there are any: a scene without media keeps the hash it had before volume elements.
+  if (!solution.volumePower.empty()) add(solution.volumePower.data(), solution.volumePower.size() * sizeof(Rgb));
   return h;
 }
 

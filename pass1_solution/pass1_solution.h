@@ -11,6 +11,7 @@
 #include "pass1_solution/element_hierarchy.h"
 #include "pass1_solution/link_store.h"
 #include "pass1_solution/pass1_settings.h"
+#include "pass1_solution/volume_elements.h"
 
 namespace twopass {
 
@@ -35,7 +36,11 @@ struct Pass1Statistics {
   // Energy bookkeeping (luminance-free: sums of RGB, W). Emitted = absorbed + escaped +
   // unshot (still to be distributed) during the incremental phase.
   double emittedPower = 0;
-  double absorbedPower = 0;   // by diffuse surfaces (1 - rho) and by mirrors / glass
+  double absorbedPower = 0;   // by diffuse surfaces (1 - rho), by mirrors / glass and in media
+  // The part of absorbedPower absorbed in participating media (kept in the file since version 5).
+  // In a coloured medium a free flight weighs the channels (media/medium.h), so one particle's
+  // share can be negative; the sum balances exactly and its expectation is the absorption.
+  double absorbedInMediaPower = 0;
   double escapedPower = 0;    // left the scene
   double unshotPower = 0;     // reflected power not yet shot when the incremental phase ended
   double unshotFraction = 0;  // of the emitted power, at the end
@@ -104,6 +109,13 @@ class Pass1Solution {
   // still come of it is missing from `radiosity`; final's gather makes it up (the unshot
   // continuation, pass2_gather/gather_tracer.h). Empty when the incremental phase finished.
   std::vector<Rgb> unshotRadiosity;
+  // The volume elements of the scattering media (volume_elements.h) and, per volume element,
+  // the power scattered in it, W (interior elements: the sum of their children).
+  VolumeElements volumes;
+  std::vector<Rgb> volumePower;
+  // In-scattered radiance of a volume element: its scattered power over 4 pi V, W/(m^3 sr)
+  // (sigma_s / (4 pi) x fluence; exact for g = 0, the isotropic average otherwise).
+  Rgb inScatteredRadiance(uint32_t volumeElement) const;
 
   // The leaf holding the light leaving `triangle` at barycentrics (b1, b2) on the given
   // side; invalid when the surface is specular (no elements) or that side was never lit.
