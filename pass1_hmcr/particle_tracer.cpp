@@ -8,32 +8,15 @@
 #include "core/sampling.h"
 #include "pass1_hmcr/active_sets.h"
 #include "pass1_hmcr/occluder_split.h"
+#include "pass1_hmcr/particle_media.h"
+#include "pass1_solution/link_store.h"
+#include "pass1_solution/volume_elements.h"
 #include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
 namespace {
-
-// How the oracle sees the source: irradiance (luminance) it sends to a receiver at
-// distance d whose normal makes cosReceiver with the path.
-struct SourceModel {
-  enum Kind { Area, Point, Directional } kind = Area;
-  float area = 0;
-  float radianceScale = 0;  // Area: luminance of B_src times cos at the source; Point: I
-};
-
-float irradianceEstimate(const SourceModel& source, float distance, float cosReceiver) {
-  switch (source.kind) {
-    case SourceModel::Area:
-      return source.radianceScale * source.area / (kPi * distance * distance + source.area) * cosReceiver;
-    case SourceModel::Point:
-      return source.radianceScale * cosReceiver / std::max(distance * distance, 1e-12f);
-    case SourceModel::Directional:
-      return source.radianceScale * cosReceiver;
-  }
-  return 0;
-}
 
 // One level of a hierarchy the oracle can stand on: a cluster or a surface element.
 float minArea(const IterationContext& ctx) { return ctx.minArea; }
@@ -91,13 +74,27 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   SourceModel model;
   float sourceCosine = 1;
   ElementId sourceId = source.id;
-  if (source.id.kind() == ElementKind::Light) {
+  // The media the particle is in (only read when the scene has any). Surfaces start in the
+  // scene's filling medium: a diffuse surface inside a closed medium is not looked for.
+  MediumStack media(scene.description().sceneMedium);
+  if (source.id.kind() == ElementKind::Volume) {
+    const uint32_t element = source.id.index();
+    ray.origin = volumeSourcePoint(ctx, element, rng, media, record.rays);
+    // Isotropic re-emission: exact for g = 0; an element keeps no incoming direction, so a
+    // Henyey-Greenstein medium's anisotropy is lost after its first scattering (bench/MEDIA.md).
+    ray.direction = sampleUniformSphere(rng.next2D());
+    power = source.radiosity * (particleShare / std::max(sumComponents(source.radiosity), 1e-30f));
+    model.kind = SourceModel::Volume;
+    model.radianceScale = luminance(source.radiosity) * 0.25f * kInvPi;
+    model.area = std::pow(ctx.volumes->elements()[element].volume(), 2.0f / 3.0f);
+  } else if (source.id.kind() == ElementKind::Light) {
     const LightInfo& light = ctx.lights->lights()[source.id.index()];
     const Vec2 uPosition = rng.next2D(), uDirection = rng.next2D();
     const EmissionSample emission = ctx.lights->sampleEmissionFrom(source.id.index(), uPosition, uDirection);
     power = emission.power * (particleShare / std::max(sumComponents(light.power), 1e-30f));
     ray.origin = emission.position;
     ray.direction = emission.direction;
+    if (ctx.media) media = (*ctx.lightStacks)[source.id.index()];
     const PunctualLight& punctual = scene.description().lights[light.index];
     if (light.kind == LightKind::Directional) {
       model.kind = SourceModel::Directional;
@@ -154,13 +151,40 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   uint32_t lastSpecularPatch = kNoIndex;
   SpecularChain chain;
   for (int depth = 0;; ++depth) {
-    const std::optional<Hit> hit = scene.intersect(ray);
-    ++record.rays;
-    if (!hit) {
-      record.escapedPower += sumComponents(power);
-      return record;
+    std::optional<Hit> hit;
+    if (ctx.media) {
+      const MediumFlight flight = flyThroughMedia(scene, *ctx.media, ray, media, power, rng, record);
+      if (flight.throughMedium) record.flags |= kLinkMedium;
+      if (flight.collided) {
+        // Scattered: the volume element the oracle picks receives it (linked from the source
+        // the particle left, or the mirror / glass it came through).
+        if (isBlack(power)) return record;
+        MediumFlight atCollision = flight;
+        atCollision.distance += pathLength;
+        record.volumeRoot = ctx.volumes->rootOf(flight.medium);
+        record.point = flight.point;
+        record.power = power;
+        record.depth = uint8_t(volumeReceiverDepth(ctx, model, atCollision, initialLuminance));
+        record.source = (record.flags & kLinkSpecular) && lastSpecularPatch != kNoIndex
+                            ? ElementId::make(ElementKind::Surface, lastSpecularPatch)
+                            : sourceId;
+        return record;
+      }
+      hit = flight.hit;
+      if (!hit) {
+        record.escapedPower += sumComponents(power);
+        return record;
+      }
+      pathLength += flight.distance;
+    } else {
+      hit = scene.intersect(ray);
+      ++record.rays;
+      if (!hit) {
+        record.escapedPower += sumComponents(power);
+        return record;
+      }
+      pathLength += hit->t * length(ray.direction);
     }
-    pathLength += hit->t * length(ray.direction);
     const SurfacePoint point = scene.surfacePoint(ray, *hit);
     const Material& material = scene.description().materials[point.material];
     const Vec3 n = point.geometricNormal;
@@ -189,6 +213,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
                 !refraction && lastSpecularPatch != kNoIndex && ctx.planarMirrors &&
                     (*ctx.planarMirrors)[lastSpecularPatch] != 0,
                 d, normalize(newDirection));
+      if (ctx.media && sample->transmitted) ctx.media->cross(media, point, newDirection);
       ray.origin = offsetRayOrigin(point.position, n, newDirection);
       ray.direction = newDirection;
       ray.tMax = kInfinity;
@@ -269,7 +294,8 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
     // shadows, and clusters are blind to visibility: it lands no higher than the patch, so
     // finely tessellated surfaces keep their shadows (and the penumbra test below runs).
     const bool fromEmitter = source.id.kind() == ElementKind::Light ||
-                             !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance);
+                             (source.id.kind() == ElementKind::Surface &&
+                              !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance));
     const bool direct = fromEmitter && !(record.flags & 1);
     if (direct && r < clusterCount) r = clusterCount;
     if (r < clusterCount) {

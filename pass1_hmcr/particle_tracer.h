@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "media/medium_stack.h"
 #include "pass1_solution/element_hierarchy.h"
 #include "pass1_solution/pass1_settings.h"
 
@@ -15,11 +16,13 @@ namespace twopass {
 
 class RenderScene;
 class LightSampler;
+class SceneMedia;
+class VolumeElements;
 
 // One shooting unit of an iteration, in the order the systematic sampling walks them.
 struct ShootingSource {
-  ElementId id;          // a leaf surface element or a punctual light
-  Rgb radiosity{0.0f};   // shot radiosity (surface) or the light's power (light)
+  ElementId id;          // a leaf surface or volume element, or a punctual light
+  Rgb radiosity{0.0f};   // shot radiosity (surface), shot scattered power (volume) or the light's power (light)
   Rgb emittedShare{0.0f};  // per channel, the share of `radiosity` that is emission (surface)
   double cumulativeWeight = 0;  // sum of weights up to and including this source
 };
@@ -36,6 +39,11 @@ struct ParticleRecord {
   Rgb causticPower{0.0f};   // the part of `power` that kLinkCaustic links carry
   float escapedPower = 0;   // sum of RGB that left the scene
   float absorbedPower = 0;  // sum of RGB absorbed by mirrors and glass
+  float absorbedInMedia = 0;  // sum of RGB absorbed in participating media (particle_media.h)
+  // A deposit into a volume element: the root of the medium's octree (patch is then
+  // kNoIndex), the collision point and, in `depth`, the octree depth the oracle chose.
+  uint32_t volumeRoot = kNoIndex;
+  Vec3 point;
   uint32_t rays = 0;        // rays traced: path segments plus penumbra shadow rays
 };
 
@@ -60,6 +68,13 @@ struct IterationContext {
   const std::vector<Vec2>* occluderAnchors = nullptr;
   // Per patch: isExactlyPlanarMirror (how SpecularChain classifies reflections).
   const std::vector<uint8_t>* planarMirrors = nullptr;
+  // Participating media (null for a scene without any: then none of this is read). Per punctual
+  // light the media at its position; per volume element its first deposit's point.
+  const SceneMedia* media = nullptr;
+  const VolumeElements* volumes = nullptr;
+  const std::vector<MediumStack>* lightStacks = nullptr;
+  const std::vector<Vec3>* volumeAnchors = nullptr;
+  float minVolumeFraction = 0;  // no volume element smaller than this share of its root
 };
 
 ParticleRecord traceParticle(const IterationContext& context, uint64_t particle);

@@ -15,6 +15,7 @@
 #include "pass1_hmcr/occluder_split.h"
 #include "pass1_hmcr/particle_tracer.h"
 #include "pass1_hmcr/pass1_progress.h"
+#include "pass1_hmcr/volume_state.h"
 #include "pass1_solution/specular_chain.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
@@ -29,7 +30,7 @@ enum class Phase { Incremental, Regular };
 class Solver {
  public:
   Solver(const RenderScene& scene, const Pass1Settings& settings, Pass1Solution& solution)
-      : scene_(scene), settings_(settings), sol_(solution), lights_(scene) {}
+      : scene_(scene), settings_(settings), sol_(solution), lights_(scene), volumes_(scene) {}
 
   void run(const ProgressCallback& progress, const CancelToken* cancel, const Pass1IterationCallback& onIteration);
 
@@ -53,6 +54,7 @@ class Solver {
   const Pass1Settings& settings_;
   Pass1Solution& sol_;
   LightSampler lights_;
+  VolumeState volumes_;  // media and volume elements (volume_state.h); empty without media
   std::vector<Rgb> unshot_;  // radiosity to shoot next (incremental: unshot; regular: total B)
   std::vector<Rgb64> received_;
   DepositMix mix_;  // where the iteration's deposits landed (deposit_mix.h)
@@ -77,6 +79,7 @@ class Solver {
   uint32_t linkCap_ = 0;  // per receiver: the settings' cap, lowered near the memory limit
   // Per-iteration energy sums (sum of RGB, W).
   double escaped_ = 0, absorbedSpecular_ = 0, absorbedDiffuse_ = 0, reflected_ = 0;
+  double absorbedMedia_ = 0, scatteredVolume_ = 0;  // in media; scattered by volume elements
   double deviation_ = 0, reference_ = 0;
 };
 
@@ -135,8 +138,9 @@ bool Solver::descendsPastOccluder(uint32_t element) {
   return e.occluderState == kOccluderCrossed && e.area * 0.25f >= minArea_;
 }
 
+// Volume elements count as surface elements do (one of each is about as large).
 bool Solver::maySplit(uint32_t leaf) {
-  if (budget_.elementsFit(sol_.hierarchy.elements().size() + 4)) return true;
+  if (budget_.elementsFit(sol_.hierarchy.elements().size() + sol_.volumes.size() + 4)) return true;
   if (!refused_[leaf]) refused_[leaf] = 1, ++sol_.statistics.splitsRefused;
   return false;
 }
@@ -153,8 +157,15 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
     sol_.statistics.rays += r.rays;
     escaped_ += r.escapedPower;
     absorbedSpecular_ += r.absorbedPower;
-    if (r.patch == kNoIndex) continue;
+    absorbedMedia_ += r.absorbedInMedia;
     ElementId receiver;
+    if (r.volumeRoot != kNoIndex) {
+      const auto fits = [&](uint32_t) { return budget_.elementsFit(h.elements().size() + sol_.volumes.size() + 8); };
+      const uint32_t e = volumes_.deposit(sol_, r.volumeRoot, r.point, r.depth, r.power, fits);
+      deposits.push_back({ElementId::make(ElementKind::Volume, e), r.source, r.power, uint8_t(r.flags | kLinkMedium)});
+      continue;
+    }
+    if (r.patch == kNoIndex) continue;
     if (r.cluster != kNoIndex) {
       clusters_.receive(r.cluster, r.power);
       receiver = ElementId::make(ElementKind::Cluster, r.cluster);
@@ -363,6 +374,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   used.particlesPerIteration = perIteration;
   sol_.sceneHash = hashSceneForPass1(scene_);
   minArea_ = used.minAreaFraction * h.totalDiffuseArea();
+  volumes_.setUp(sol_, lights_);
   growState();
   clusters_.reset(h.clusters().size());
   activity_.reset(h.patches().size());
@@ -413,8 +425,9 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
 
     IterationContext ctx{.scene = &scene_, .lights = &lights_, .hierarchy = &h, .settings = &used};
     // Emission (punctual lights too) in the first incremental iteration and every regular one.
-    const std::vector<ShootingSource> sources = collectShootingSources(
+    std::vector<ShootingSource> sources = collectShootingSources(
         lights_, h, sourceMarks_, unshot_, iteration == 0 || phase == Phase::Regular, &ctx.totalWeight);
+    if (volumes_.any()) volumes_.appendSources(sol_, sources, ctx.totalWeight);
     if (sources.empty() || !(ctx.totalWeight > 0)) break;
     ctx.sources = &sources;
     ctx.iteration = iteration;
@@ -430,6 +443,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     ctx.clusterRadiosity = &clusters_.radiosity();
     ctx.occluderAnchors = &occluderAnchors_;
     ctx.planarMirrors = &planarMirrors_;
+    volumes_.describe(ctx, sol_, used.minAreaFraction);
 
     phaseTime(iteration == 0 ? &Pass1PhaseSeconds::setup : &Pass1PhaseSeconds::sources);
     records.assign(count, ParticleRecord{});
@@ -441,7 +455,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
                             records[j] = traceParticle(ctx, j);
                       });
     phaseTime(&Pass1PhaseSeconds::tracing);
-    escaped_ = absorbedSpecular_ = 0;
+    escaped_ = absorbedSpecular_ = absorbedMedia_ = 0;
     deposits.clear();
     deposits.reserve(count);
     applyRecords(records, deposits);
@@ -455,6 +469,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
       linkCap_ = stats.loweredLinkCap = cap;
     phaseTime(&Pass1PhaseSeconds::links);
     pushPull(phase, phase == Phase::Regular ? regularWeight : 0.0, newWeight);
+    if (volumes_.any()) scatteredVolume_ = volumes_.pushPull(sol_, phase == Phase::Regular, keepLinks, newLinks);
     splitAtDiscontinuities();
     phaseTime(&Pass1PhaseSeconds::pushPull);
 
@@ -464,10 +479,13 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     if (phase == Phase::Incremental) {
       ++stats.incrementalIterations;
       stats.escapedPower += escaped_;
-      stats.absorbedPower += absorbedSpecular_ + absorbedDiffuse_;
-      plan.observe(stats.incrementalIterations, unshotPower / stats.emittedPower, reflected_ / stats.emittedPower);
-      unshotPower = reflected_;
-      reflectedSoFar += reflected_;
+      stats.absorbedPower += absorbedSpecular_ + absorbedDiffuse_ + absorbedMedia_;
+      stats.absorbedInMediaPower += absorbedMedia_;
+      // Light scattered by volume elements is still to shoot, as surfaces' reflected light is.
+      const double reshot = reflected_ + scatteredVolume_;
+      plan.observe(stats.incrementalIterations, unshotPower / stats.emittedPower, reshot / stats.emittedPower);
+      unshotPower = reshot;
+      reflectedSoFar += reshot;
       stats.unshotPower = unshotPower;
       stats.unshotFraction = unshotPower / stats.emittedPower;
       if (stats.unshotFraction < used.incrementalUnshotFraction &&
@@ -477,6 +495,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
         phase = Phase::Regular;
         regularWeight = double(stats.particles);
         unshot_ = sol_.radiosity;
+        volumes_.beginRegular(sol_);
         rescanActivity();
       }
     } else {

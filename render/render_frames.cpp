@@ -44,8 +44,6 @@ std::string sceneHashText(const RenderScene& scene) { return hashText(hashSceneF
 
 Pass1Solution computePass1(const RenderScene& scene, const RenderRequest& request, const CancelToken& cancel,
                            RenderObserver& observer) {
-  const std::string media = mediaIgnoredWarning(scene, "pass 1", false);
-  if (!media.empty()) observer.warning(media);
   const Pass1Settings settings = pass1SettingsFor(request.pass1, request.seed, request.timeBudgetSeconds);
   Pass1Solution solution = solvePass1(scene, settings, observer.progress(), &cancel);
   warnAboutPass1(solution, cancel.cancelled(), [&](const std::string& message) { observer.warning(message); });

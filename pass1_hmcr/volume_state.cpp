@@ -1,0 +1,125 @@
+#include "pass1_hmcr/volume_state.h"
+
+#include <cmath>
+
+#include "scene/light_sampler.h"
+#include "scene/scene_media.h"
+
+namespace twopass {
+
+VolumeState::VolumeState(const RenderScene& scene) : scene_(scene), media_(scene) {}
+
+void VolumeState::setUp(Pass1Solution& solution, const LightSampler& lights) {
+  if (!media_.any()) return;
+  solution.volumes.build(scene_);
+  received_.clear();
+  unshot_.clear();
+  anchors_.clear();
+  solution.volumePower.clear();
+  grow(solution);
+  // Per light, the media at its position (a directional light's particles start outside the
+  // scene: in the filling medium at most).
+  lightStacks_.clear();
+  for (uint32_t i = 0; i < lights.lightCount(); ++i) {
+    const bool punctual = lights.lights()[i].kind != LightKind::Triangle;
+    const Vec3 at = punctual ? lights.sampleEmissionFrom(i, {0.5f, 0.5f}, {0.5f, 0.5f}).position : Vec3(0.0f);
+    lightStacks_.push_back(punctual ? media_.stackAt(at) : MediumStack());
+  }
+}
+
+void VolumeState::describe(IterationContext& context, const Pass1Solution& solution, float minAreaFraction) const {
+  if (!media_.any()) return;
+  context.media = &media_;
+  context.volumes = &solution.volumes;
+  context.lightStacks = &lightStacks_;
+  context.volumeAnchors = &anchors_;
+  // The surfaces' minimum area fraction, as a fraction of a volume: the same edge ratio.
+  context.minVolumeFraction = std::pow(minAreaFraction, 1.5f);
+}
+
+void VolumeState::grow(Pass1Solution& solution) {
+  const size_t n = solution.volumes.size();
+  received_.resize(n);
+  anchors_.resize(n, Vec3(NAN));
+  // A new child starts with an eighth of its parent's values (push-pull replaces them).
+  std::vector<Rgb>& power = solution.volumePower;
+  while (unshot_.size() < n) {
+    const uint32_t parent = solution.volumes.elements()[unshot_.size()].parent;
+    unshot_.push_back(parent == kNoIndex ? Rgb(0.0f) : unshot_[parent] * 0.125f);
+    power.push_back(parent == kNoIndex ? Rgb(0.0f) : power[parent] * 0.125f);
+  }
+}
+
+uint32_t VolumeState::deposit(Pass1Solution& solution, uint32_t root, Vec3 point, int depth, Rgb power,
+                              const std::function<bool(uint32_t)>& maySplit) {
+  VolumeElements& volumes = solution.volumes;
+  // Down to the leaf holding the point, and further (splitting) to the oracle's depth. Never
+  // stopping above a leaf: a coarse deposit spread over its children by volume would move the
+  // light of sources whose oracle stops high (far ones) out of where it landed, and which
+  // sources those are depends on the place (bench/MEDIA.md: -6% in a dense furnace).
+  uint32_t e = root;
+  for (int level = 0; level < depth || !volumes.elements()[e].isLeaf(); ++level) {
+    if (volumes.elements()[e].isLeaf()) {
+      if (!maySplit(e)) break;
+      volumes.subdivide(e);
+      grow(solution);
+    }
+    e = volumes.elements()[e].firstChild + uint32_t(VolumeElements::childContaining(volumes.elements()[e], point));
+  }
+  received_[e].add(power);
+  if (std::isnan(anchors_[e].x)) anchors_[e] = point;
+  return e;
+}
+
+void VolumeState::pushPullElement(Pass1Solution& solution, uint32_t e, Rgb64 fromAbove, bool regular, float keep,
+                                  float fresh, double& scattered) {
+  const VolumeElement element = solution.volumes.elements()[e];
+  Rgb64 here = received_[e];
+  here.r += fromAbove.r, here.g += fromAbove.g, here.b += fromAbove.b;
+  received_[e] = Rgb64{};
+  Rgb& power = solution.volumePower[e];
+  if (element.isLeaf()) {
+    const Rgb fresh3 = here.over(1.0f);
+    scattered += sumComponents(fresh3);
+    if (regular) {
+      power = power * keep + fresh3 * fresh;
+      unshot_[e] = power;
+    } else {
+      power += fresh3;
+      unshot_[e] = fresh3;
+    }
+    return;
+  }
+  // Power deposited above the leaves is spread over the children by volume (equal eighths).
+  const Rgb64 share{here.r * 0.125, here.g * 0.125, here.b * 0.125};
+  Rgb sum(0.0f), unshotSum(0.0f);
+  for (uint32_t k = 0; k < 8; ++k) {
+    const uint32_t c = element.firstChild + k;
+    pushPullElement(solution, c, share, regular, keep, fresh, scattered);
+    sum += solution.volumePower[c];
+    unshotSum += unshot_[c];
+  }
+  power = sum;
+  unshot_[e] = unshotSum;
+}
+
+double VolumeState::pushPull(Pass1Solution& solution, bool regular, float keep, float fresh) {
+  double scattered = 0;
+  for (uint32_t root : solution.volumes.roots())
+    if (root != kNoIndex) pushPullElement(solution, root, Rgb64{}, regular, keep, fresh, scattered);
+  return scattered;
+}
+
+void VolumeState::appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources,
+                                double& total) const {
+  const auto& elements = solution.volumes.elements();
+  for (uint32_t e = 0; e < elements.size(); ++e) {
+    if (!elements[e].isLeaf()) continue;
+    const float weight = sumComponents(unshot_[e]);
+    if (!(weight > 0)) continue;
+    total += weight;
+    sources.push_back({ElementId::make(ElementKind::Volume, e), unshot_[e], Rgb(0.0f), total});
+  }
+}
+
+}  // namespace twopass
