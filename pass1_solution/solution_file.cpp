@@ -103,6 +103,10 @@ class Reader {
     return n;
   }
   bool atEnd() const { return p_ == end_; }
+  void skip(uint64_t bytes) {
+    if (bytes > uint64_t(end_ - p_)) fail("truncated");
+    p_ += bytes;
+  }
   [[noreturn]] void fail(const std::string& what) const {
     throw InputError(file_ + ": pass-1 solution file " + what);
   }
@@ -207,7 +211,23 @@ void writePayload(Writer& w, const Pass1Solution& s) {
   }
   w.put(uint64_t(s.unshotRadiosity.size()));
   for (const Rgb& u : s.unshotRadiosity) w.put(u);
+  // Version 5, after everything version 4 held (so a scene without media writes the same
+  // bytes up to here): absorption in media, the volume elements and their scattered power.
+  w.put(s.statistics.absorbedInMediaPower);
+  const VolumeElements& v = s.volumes;
+  w.put(uint64_t(v.roots().size()));
+  for (uint32_t root : v.roots()) w.put(root);
+  w.put(uint64_t(v.size()));
+  for (size_t i = 0; i < v.size(); ++i) {
+    const VolumeElement& e = v.elements()[i];
+    w.put(e.lower), w.put(e.upper), w.put(e.medium), w.put(e.parent), w.put(e.firstChild), w.put(e.level);
+    w.put(s.volumePower[i]);
+  }
 }
+
+// Bytes per item of each block of the payload (what writePayload puts).
+constexpr size_t kPatchBytes = 4 * 12 + 4 + 3 * 4 + 2 + 3 * 12, kElementBytes = 3 * 8 + 4 + 3 * 4 + 3;
+constexpr size_t kClusterBytes = 6 * 4, kLinkBytes = 4 + 4 + 12 + 4 + 1, kVolumeBytes = 2 * 12 + 3 * 4 + 1 + 12;
 
 }  // namespace
 
@@ -328,8 +348,65 @@ SolutionSummary readSolutionSummary(const std::filesystem::path& file) {
   summary.sceneHash = r.get<uint64_t>();
   summary.settings = readSettings(r);
   summary.statistics = readStatistics(r);
+  // Skims the blocks (their counts and fixed item sizes) to the volume block at the end.
+  r.get<float>();
+  const uint64_t patches = r.count(kPatchBytes);
+  r.skip(patches * kPatchBytes);
+  const uint64_t elements = r.count(kElementBytes);
+  r.skip(elements * kElementBytes);
+  r.skip(r.count(4) * 4);
+  r.skip(r.count(kClusterBytes) * kClusterBytes);
+  r.skip(r.count(4) * 4);
+  r.skip(elements * 24);
+  r.skip(r.count(kLinkBytes) * kLinkBytes);
+  r.skip(r.count(12) * 12);
+  summary.statistics.absorbedInMediaPower = r.get<double>();
+  r.skip(r.count(4) * 4);
+  summary.volumeElements = r.count(kVolumeBytes);
+  for (uint64_t i = 0; i < summary.volumeElements; ++i) {
+    r.skip(2 * 12 + 2 * 4);
+    summary.volumeLeaves += r.get<uint32_t>() == kNoIndex ? 1 : 0;
+    r.skip(1 + 12);
+  }
   return summary;
 }
+
+namespace {
+
+// The volume block: roots per medium of the scene, elements with valid indices, one medium
+// per tree, children inside their parent.
+void readVolumes(Reader& r, Pass1Solution& s, const RenderScene& scene) {
+  VolumeElements& v = s.volumes;
+  auto& roots = v.mutableRoots();
+  roots.resize(r.count(4));
+  for (uint32_t& root : roots) root = r.get<uint32_t>();
+  const size_t media = scene.description().media.size();
+  if (!roots.empty() && roots.size() != media) r.fail("is corrupt (volume roots do not match the scene's media)");
+  auto& elements = v.mutableElements();
+  elements.resize(r.count(kVolumeBytes));
+  s.volumePower.resize(elements.size());
+  for (size_t i = 0; i < elements.size(); ++i) {
+    VolumeElement& e = elements[i];
+    e.lower = r.vec3(), e.upper = r.vec3();
+    e.medium = r.get<uint32_t>(), e.parent = r.get<uint32_t>(), e.firstChild = r.get<uint32_t>();
+    e.level = r.get<uint8_t>();
+    s.volumePower[i] = r.vec3();
+    if (e.medium >= media || (e.parent != kNoIndex && e.parent >= elements.size()) ||
+        (e.firstChild != kNoIndex && (e.firstChild <= i || uint64_t(e.firstChild) + 8 > elements.size())))
+      r.fail("is corrupt (volume element index out of range)");
+  }
+  for (size_t m = 0; m < roots.size(); ++m)
+    if (roots[m] != kNoIndex && (roots[m] >= elements.size() || elements[roots[m]].medium != m ||
+                                 elements[roots[m]].parent != kNoIndex))
+      r.fail("is corrupt (volume root)");
+  for (const VolumeElement& e : elements)
+    if (e.firstChild != kNoIndex)
+      for (uint32_t k = 0; k < 8; ++k)
+        if (elements[e.firstChild + k].medium != e.medium) r.fail("is corrupt (volume element tree)");
+  v.rebuildMediumTables(scene);
+}
+
+}  // namespace
 
 Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::string& name, const RenderScene& scene) {
   Reader r = payloadReader(bytes, name);
@@ -404,6 +481,7 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
     for (ElementId id : {l.receiver, l.source}) {
       const bool valid = (id.kind() == ElementKind::Surface && id.index() < elements.size()) ||
                          (id.kind() == ElementKind::Cluster && id.index() < clusters.size()) ||
+                         id.kind() == ElementKind::Volume ||  // checked against the volume elements below
                          (id.kind() == ElementKind::Light && id.index() < 0x3fffffffu && id == l.source);
       if (!valid) r.fail("is corrupt (link element out of range)");
     }
@@ -411,6 +489,11 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
   s.unshotRadiosity.resize(r.count(12));
   if (!s.unshotRadiosity.empty() && s.unshotRadiosity.size() != elements.size()) r.fail("is corrupt (unshot radiosity)");
   for (Rgb& u : s.unshotRadiosity) u = r.vec3();
+  s.statistics.absorbedInMediaPower = r.get<double>();
+  readVolumes(r, s, scene);
+  for (const Link& l : links)
+    for (ElementId id : {l.receiver, l.source})
+      if (id.kind() == ElementKind::Volume && id.index() >= s.volumes.size()) r.fail("is corrupt (link element out of range)");
   if (!r.atEnd()) r.fail("is corrupt (trailing bytes)");
   h.rebuildTriangleMaps(scene);
   h.rebuildClusterMembership();

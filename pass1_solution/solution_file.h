@@ -1,5 +1,5 @@
 // The pass-1 solution on disk: a versioned, checksummed binary file holding the patches,
-// element trees, clusters, radiosity, irradiance, links, settings, statistics and a hash
+// element trees, clusters, radiosity, irradiance, links, volume elements, settings, statistics and a hash
 // of the scene it was computed for (hashSceneForPass1).
 //
 // Layout (little-endian): "TWOPASS1" | u32 version | u32 0 | u64 payload bytes |
@@ -24,7 +24,9 @@ class RenderScene;
 // 4: the scene hash covers normals, samplers and media; every setting and the incremental
 //    plan's statistics are stored (issue 26); the unshot radiosity of a pass 1 that stopped in
 //    its incremental phase (pass 2 would miss the light still to come of it).
-inline constexpr uint32_t kSolutionFileVersion = 4;
+// 5: participating media (issue 24): the volume elements with their scattered power, links to
+//    and from them, and the power absorbed in media; a version-4 file knows no media.
+inline constexpr uint32_t kSolutionFileVersion = 5;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);
@@ -43,6 +45,7 @@ struct SolutionSummary {
   uint64_t sceneHash = 0;
   Pass1Settings settings;
   Pass1Statistics statistics;
+  uint64_t volumeElements = 0, volumeLeaves = 0;
 };
 // True when the file begins with a solution's magic bytes.
 bool looksLikeSolutionFile(const std::filesystem::path& file);

@@ -47,7 +47,8 @@ TEST(CliInfo, ListsEachMedium) {
   const CommandResult r = runTwopass("info fog.gltf", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const char* line : {
-           "media: 2 (rendered by --method path; the other methods treat them as vacuum)",
+           "media: 2 (rendered by --method path and computed by pass 1; final, guided and firstpass treat them as "
+           "vacuum)",
            "  [0] fog-box: inside material 'fog-box'",
            "      sigma_a (1, 2, 3) 1/m, sigma_s (1, 0, 0) 1/m, g 0.5",
            "      albedo (0.5, 0, 0), mean free path (0.5, 0.5, 0.3333) m",
@@ -98,6 +99,21 @@ TEST(CliRenderMedia, OtherMethodsSayTheyIgnoreMedia) {
                        "(--method path renders them)"),
             std::string::npos)
       << r.err;
+}
+
+// Pass 1 computes media (issue 24): no warning, and the solution lists its volume elements.
+TEST(CliPass1Media, Pass1ComputesMediaAndInfoListsVolumeElements) {
+  const auto dir = freshTestDir("pass1-media");
+  writeFogBox(dir, false, true);
+  const CommandResult r = runTwopass("pass1 fog.gltf -o fog.tp1 --particles 20000 --quiet", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find("participating media"), std::string::npos) << r.err;
+  const CommandResult info = runTwopass("info fog.tp1", dir);
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  const size_t at = info.out.find("  volume elements: ");
+  ASSERT_NE(at, std::string::npos) << info.out;
+  EXPECT_GT(std::stoul(info.out.substr(at + 19)), 1ul) << info.out;
+  EXPECT_NE(info.out.find("  absorbed in media: "), std::string::npos) << info.out;
 }
 
 TEST(CliRenderMedia, BadMediaWriteNothing) {

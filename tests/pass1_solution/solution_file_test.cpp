@@ -11,6 +11,7 @@
 #include "pass1_hmcr/pass1_solver.h"
 #include "pass1_solution/solution_file.h"
 #include "../pass1/pass1_test_scenes.h"
+#include "../path_tracer/test_scenes.h"
 
 namespace twopass {
 namespace {
@@ -151,6 +152,58 @@ TEST_F(Pass1SolutionFile, RejectsTruncatedCorruptAndOtherVersions) {
     EXPECT_NE(std::string(e.what()).find("version"), std::string::npos) << e.what();
   }
   EXPECT_THROW(loadSolution(temporaryFile("missing"), *scene_), InputError);
+}
+
+// Version 5: the volume elements of a foggy Cornell box, their scattered power and the links
+// to and from them come back bit for bit; a volume index out of range is refused.
+TEST(Pass1SolutionFileMedia, VolumeElementsAndTheirLinksRoundTrip) {
+  SceneDescription d = pass1test::cornellBox(true);
+  d.media.push_back(test::homogeneous("fog", Rgb(0.1f), Rgb(0.8f, 1.0f, 1.2f), 0.3f));
+  d.sceneMedium = 0;
+  const RenderScene scene(std::move(d));
+  Pass1Settings settings;
+  settings.particles = 60'000;
+  const Pass1Solution s = solvePass1(scene, settings);
+  ASSERT_GT(s.volumes.size(), 8u);
+  size_t toVolume = 0, fromVolume = 0;
+  for (const Link& l : s.links.all()) {
+    toVolume += l.receiver.kind() == ElementKind::Volume;
+    fromVolume += l.source.kind() == ElementKind::Volume;
+  }
+  EXPECT_GT(toVolume, 0u);
+  EXPECT_GT(fromVolume, 0u);
+  const std::filesystem::path file = temporaryFile("media");
+  saveSolution(s, file);
+  const Pass1Solution loaded = loadSolution(file, scene);
+  ASSERT_EQ(loaded.volumes.size(), s.volumes.size());
+  EXPECT_EQ(loaded.volumes.roots(), s.volumes.roots());
+  for (size_t i = 0; i < s.volumes.size(); ++i) {
+    const VolumeElement &a = loaded.volumes.elements()[i], &b = s.volumes.elements()[i];
+    EXPECT_TRUE(a.lower == b.lower && a.upper == b.upper && a.parent == b.parent && a.firstChild == b.firstChild &&
+                a.medium == b.medium && a.level == b.level)
+        << i;
+  }
+  EXPECT_EQ(0, std::memcmp(loaded.volumePower.data(), s.volumePower.data(), s.volumePower.size() * sizeof(Rgb)));
+  EXPECT_EQ(loaded.statistics.absorbedInMediaPower, s.statistics.absorbedInMediaPower);
+  EXPECT_EQ(hashSolution(loaded), hashSolution(s));
+  EXPECT_EQ(loaded.volumes.albedoOf(0), s.volumes.albedoOf(0));
+  const SolutionSummary summary = readSolutionSummary(file);
+  EXPECT_EQ(summary.volumeElements, s.volumes.size());
+  EXPECT_EQ(summary.statistics.absorbedInMediaPower, s.statistics.absorbedInMediaPower);
+
+  // The last volume element's firstChild (4 bytes before its level and power) pointing past the end.
+  std::vector<char> bytes = readBytes(file);
+  std::vector<unsigned char> payload(bytes.begin() + 32, bytes.end());
+  const uint32_t outside = uint32_t(s.volumes.size());
+  std::memcpy(payload.data() + payload.size() - 12 - 1 - 4, &outside, 4);
+  const std::vector<unsigned char> bad = solutionFileAround(payload.data(), payload.size());
+  try {
+    readSolution(bad, "bad.tp1", scene);
+    ADD_FAILURE() << "a volume element out of range was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("volume element"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
 }
 
 }  // namespace
