@@ -464,7 +464,8 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
     const float keepLinks = phase == Phase::Regular ? float(regularWeight / (regularWeight + newWeight)) : 1.0f;
     const float newLinks = phase == Phase::Regular ? float(newWeight / (regularWeight + newWeight)) : 1.0f;
     sol_.links.merge(deposits, keepLinks, newLinks, linkCap_, [this](ElementId id) { return sol_.parentOf(id); });
-    budget_.note(stats, h.elements().size(), sol_.links.size(), used.maxLinksPerElement, linkCap_, countAsked, count);
+    budget_.note(stats, h.elements().size() + sol_.volumes.size(), sol_.links.size(), used.maxLinksPerElement, linkCap_,
+                 countAsked, count);
     if (const uint32_t cap = budget_.linkCap(sol_.links.size(), linkCap_); cap < linkCap_)
       linkCap_ = stats.loweredLinkCap = cap;
     phaseTime(&Pass1PhaseSeconds::links);

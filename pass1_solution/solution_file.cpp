@@ -493,7 +493,8 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
   readVolumes(r, s, scene);
   for (const Link& l : links)
     for (ElementId id : {l.receiver, l.source})
-      if (id.kind() == ElementKind::Volume && id.index() >= s.volumes.size()) r.fail("is corrupt (link element out of range)");
+      if (id.kind() == ElementKind::Volume && id.index() >= s.volumes.size())
+        r.fail("is corrupt (link element out of range)");
   if (!r.atEnd()) r.fail("is corrupt (trailing bytes)");
   h.rebuildTriangleMaps(scene);
   h.rebuildClusterMembership();

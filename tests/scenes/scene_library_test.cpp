@@ -3,6 +3,7 @@
 // scenes/manifest.json states the expectations; every glTF file under scenes/ must be in it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -123,6 +124,17 @@ TEST_P(SceneLibrary, TwoPassMethodsRenderFiniteLitImages) {
   settings.particles = 100'000;
   const Pass1Solution solution = solvePass1(scene, settings);
   EXPECT_GT(solution.leafCount(), 0u);
+  // Pass 1 itself (media included: volume elements' power, links to and from them) holds no NaN.
+  size_t nonFiniteValues = 0;
+  for (const Rgb& v : solution.radiosity) nonFiniteValues += !std::isfinite(sumComponents(v));
+  for (const Rgb& v : solution.volumePower) nonFiniteValues += !std::isfinite(sumComponents(v));
+  for (const Link& l : solution.links.all()) nonFiniteValues += !std::isfinite(sumComponents(l.power));
+  EXPECT_EQ(nonFiniteValues, 0u) << expected.file;
+  if (!scene.description().media.empty()) {
+    const Pass1Statistics& st = solution.statistics;
+    EXPECT_NEAR(st.absorbedPower + st.escapedPower + st.unshotPower, st.emittedPower, 1e-5 * st.emittedPower)
+        << expected.file;
+  }
   for (const Camera& camera : scene.description().cameras) {
     FirstPassImageSettings imageSettings;
     imageSettings.width = 24;
