@@ -86,25 +86,28 @@ Vec3 volumeSourcePoint(const IterationContext& ctx, uint32_t element, RandomStre
                        uint32_t& rays) {
   const VolumeElements& volumes = *ctx.volumes;
   const MediumIndex medium = volumes.elements()[element].medium;
+  // Where it, or else its nearest ancestor, first received: a point of the medium that light
+  // reaches (an element that received only its share of an ancestor's deposits has none).
+  Vec3 anchor(NAN);
+  for (uint32_t e = element; e != kNoIndex && std::isnan(anchor.x); e = volumes.elements()[e].parent)
+    anchor = (*ctx.volumeAnchors)[e];
   constexpr int kTries = 8;
   for (int attempt = 0; attempt < kTries; ++attempt) {
     const float x = rng.next1D(), y = rng.next1D(), z = rng.next1D();
     const Vec3 point = volumes.pointIn(element, {x, y, z});
-    ++rays;
     stack = ctx.media->stackAt(point);
-    if (stack.current() == medium) return point;
+    if (stack.current() != medium) continue;
+    // A box that a wall or a solid object crosses: start only where the anchor is seen, so no
+    // light leaves from inside a block or from the room behind a wall.
+    if (!std::isnan(anchor.x)) {
+      ++rays;
+      if (ctx.scene->occluded(Ray{point, anchor - point, 0.999f})) continue;
+    }
+    return point;
   }
-  // Where it, or else its nearest ancestor, first received (a point of the medium; an element
-  // that received only its share of an ancestor's deposits has none of its own).
-  for (uint32_t e = element; e != kNoIndex; e = volumes.elements()[e].parent) {
-    const Vec3 anchor = (*ctx.volumeAnchors)[e];
-    if (std::isnan(anchor.x)) continue;
-    stack = ctx.media->stackAt(anchor);
-    return anchor;
-  }
-  const Vec3 centre = volumes.elements()[element].centre();
-  stack = ctx.media->stackAt(centre);
-  return centre;
+  const Vec3 fallback = std::isnan(anchor.x) ? volumes.elements()[element].centre() : anchor;
+  stack = ctx.media->stackAt(fallback);
+  return fallback;
 }
 
 }  // namespace twopass

@@ -297,7 +297,10 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
                              (source.id.kind() == ElementKind::Surface &&
                               !isBlack(h.patches()[h.elements()[source.id.index()].patch].frontExitance));
     const bool direct = fromEmitter && !(record.flags & 1);
-    if (direct && r < clusterCount) r = clusterCount;
+    // So does light a volume element re-emits: its oracle sees one small source, so the
+    // deposit would stop at a top cluster and spread over rooms of patches by area (the
+    // Cornell box in fog: its ceiling 40% too bright, bench/MEDIA.md).
+    if ((direct || source.id.kind() == ElementKind::Volume) && r < clusterCount) r = clusterCount;
     if (r < clusterCount) {
       record.cluster = clusterPath[r];
     } else {

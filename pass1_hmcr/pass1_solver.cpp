@@ -159,13 +159,7 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
     absorbedSpecular_ += r.absorbedPower;
     absorbedMedia_ += r.absorbedInMedia;
     ElementId receiver;
-    if (r.volumeRoot != kNoIndex) {
-      const auto fits = [&](uint32_t) { return budget_.elementsFit(h.elements().size() + sol_.volumes.size() + 8); };
-      const uint32_t e = volumes_.deposit(sol_, r.volumeRoot, r.point, r.depth, r.power, fits);
-      deposits.push_back({ElementId::make(ElementKind::Volume, e), r.source, r.power, uint8_t(r.flags | kLinkMedium)});
-      continue;
-    }
-    if (r.patch == kNoIndex) continue;
+    if (r.patch == kNoIndex) continue;  // escaped, absorbed, or deposited into a volume element (below)
     if (r.cluster != kNoIndex) {
       clusters_.receive(r.cluster, r.power);
       receiver = ElementId::make(ElementKind::Cluster, r.cluster);
@@ -207,6 +201,9 @@ void Solver::applyRecords(const std::vector<ParticleRecord>& records, std::vecto
     if (isBlack(caustic) || sumComponents(rest) > 1e-6f * sumComponents(r.power))
       deposits.push_back({receiver, r.source, rest, r.flags});
   }
+  if (volumes_.any())
+    volumes_.applyRecords(sol_, records, deposits,
+                          [&](uint32_t) { return budget_.elementsFit(h.elements().size() + sol_.volumes.size() + 8); });
 }
 
 // Returns the deposits made at e and below (all iterations); ORs the patch activity flags of

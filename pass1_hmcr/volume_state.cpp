@@ -50,25 +50,28 @@ void VolumeState::grow(Pass1Solution& solution) {
   }
 }
 
-uint32_t VolumeState::deposit(Pass1Solution& solution, uint32_t root, Vec3 point, int depth, Rgb power,
-                              const std::function<bool(uint32_t)>& maySplit) {
+void VolumeState::applyRecords(Pass1Solution& solution, const std::vector<ParticleRecord>& records,
+                               std::vector<LinkDeposit>& deposits, const std::function<bool(uint32_t)>& maySplit) {
   VolumeElements& volumes = solution.volumes;
-  // Down to the leaf holding the point, and further (splitting) to the oracle's depth. Never
-  // stopping above a leaf: a coarse deposit spread over its children by volume would move the
-  // light of sources whose oracle stops high (far ones) out of where it landed, and which
-  // sources those are depends on the place (bench/MEDIA.md: -6% in a dense furnace).
-  uint32_t e = root;
-  for (int level = 0; level < depth || !volumes.elements()[e].isLeaf(); ++level) {
-    if (volumes.elements()[e].isLeaf()) {
-      if (!maySplit(e)) break;
-      volumes.subdivide(e);
-      grow(solution);
+  for (const ParticleRecord& r : records) {
+    if (r.volumeRoot == kNoIndex) continue;
+    uint32_t e = r.volumeRoot;
+    for (int level = 0; level < r.depth; ++level) {
+      if (volumes.elements()[e].isLeaf()) {
+        if (!maySplit(e)) break;
+        volumes.subdivide(e);
+        grow(solution);
+      }
+      e = volumes.elements()[e].firstChild + uint32_t(VolumeElements::childContaining(volumes.elements()[e], r.point));
     }
-    e = volumes.elements()[e].firstChild + uint32_t(VolumeElements::childContaining(volumes.elements()[e], point));
   }
-  received_[e].add(power);
-  if (std::isnan(anchors_[e].x)) anchors_[e] = point;
-  return e;
+  for (const ParticleRecord& r : records) {
+    if (r.volumeRoot == kNoIndex) continue;
+    const uint32_t e = volumes.leafContaining(r.volumeRoot, r.point);
+    received_[e].add(r.power);
+    if (std::isnan(anchors_[e].x)) anchors_[e] = r.point;
+    deposits.push_back({ElementId::make(ElementKind::Volume, e), r.source, r.power, uint8_t(r.flags | kLinkMedium)});
+  }
 }
 
 void VolumeState::pushPullElement(Pass1Solution& solution, uint32_t e, Rgb64 fromAbove, bool regular, float keep,

@@ -28,10 +28,14 @@ class VolumeState {
   void describe(IterationContext& context, const Pass1Solution& solution, float minAreaFraction) const;
   bool any() const { return !unshot_.empty(); }
 
-  // A deposit at `point`, `depth` levels below `root`; `maySplit(leaf)` says whether a leaf
-  // may take its eight children (the memory budget). Returns the receiving element.
-  uint32_t deposit(Pass1Solution& solution, uint32_t root, Vec3 point, int depth, Rgb power,
-                   const std::function<bool(uint32_t)>& maySplit);
+  // An iteration's deposits into volume elements (records with a volumeRoot), in record
+  // order: first the octree is refined down to each deposit's depth (`maySplit(leaf)`: whether
+  // a leaf may take its eight children under the memory budget), then each deposit goes to the
+  // leaf holding its point, with its link (kLinkMedium) appended to `deposits`. Refining first
+  // keeps a deposit in the place it landed: one made into a leaf that a later deposit of the
+  // same iteration splits would be spread over the eight children by volume.
+  void applyRecords(Pass1Solution& solution, const std::vector<ParticleRecord>& records,
+                    std::vector<LinkDeposit>& deposits, const std::function<bool(uint32_t)>& maySplit);
 
   // After an iteration: received power pushed down to the leaves by volume, then held
   // (incremental: added to the scattered power and shot next; regular: the running average
