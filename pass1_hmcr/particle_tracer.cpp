@@ -84,9 +84,15 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
     // Henyey-Greenstein medium's anisotropy is lost after its first scattering (bench/MEDIA.md).
     ray.direction = sampleUniformSphere(rng.next2D());
     power = source.radiosity * (particleShare / std::max(sumComponents(source.radiosity), 1e-30f));
+    // The oracle sees the whole medium's unshot light (its root), as a surface source's chain
+    // reaches up to its clusters: one small element's power alone would put every deposit at
+    // the top of the receiver's tree, where the deposit mix spreads it like the direct light
+    // (the fogged Cornell box's ceiling 25% too bright, bench/MEDIA.md).
+    uint32_t root = element;
+    while (ctx.volumes->elements()[root].parent != kNoIndex) root = ctx.volumes->elements()[root].parent;
     model.kind = SourceModel::Volume;
-    model.radianceScale = luminance(source.radiosity) * 0.25f * kInvPi;
-    model.area = std::pow(ctx.volumes->elements()[element].volume(), 2.0f / 3.0f);
+    model.radianceScale = luminance((*ctx.volumeUnshot)[root]) * 0.25f * kInvPi;
+    model.area = std::pow(ctx.volumes->elements()[root].volume(), 2.0f / 3.0f);
   } else if (source.id.kind() == ElementKind::Light) {
     const LightInfo& light = ctx.lights->lights()[source.id.index()];
     const Vec2 uPosition = rng.next2D(), uDirection = rng.next2D();

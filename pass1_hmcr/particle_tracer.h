@@ -74,6 +74,7 @@ struct IterationContext {
   const VolumeElements* volumes = nullptr;
   const std::vector<MediumStack>* lightStacks = nullptr;
   const std::vector<Vec3>* volumeAnchors = nullptr;
+  const std::vector<Rgb>* volumeUnshot = nullptr;  // per volume element (interior: sums)
   float minVolumeFraction = 0;  // no volume element smaller than this share of its root
 };
 

@@ -33,6 +33,7 @@ void VolumeState::describe(IterationContext& context, const Pass1Solution& solut
   context.volumes = &solution.volumes;
   context.lightStacks = &lightStacks_;
   context.volumeAnchors = &anchors_;
+  context.volumeUnshot = &unshot_;
   // The surfaces' minimum area fraction, as a fraction of a volume: the same edge ratio.
   context.minVolumeFraction = std::pow(minAreaFraction, 1.5f);
 }
