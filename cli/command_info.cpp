@@ -66,7 +66,7 @@ EmitterSummary summarizeEmitters(const SceneDescription& scene) {
 // Each medium: coefficients, albedo, mean free path and the optical depth across its extent
 // (the diagonal of the bounding box of its material's triangles, or of the scene).
 void describeMedia(const SceneDescription& scene, std::ostream& out) {
-  out << "media: " << scene.media.size() << (scene.media.empty() ? "" : " (rendered by --method path and computed by pass 1; final, guided and firstpass treat them as vacuum)") << "\n";
+  out << "media: " << scene.media.size() << (scene.media.empty() ? "" : " (rendered by --method path and firstpass, computed by pass 1; final and guided treat them as vacuum)") << "\n";
   std::vector<Bounds3> extent(scene.media.size());
   std::vector<std::string> owner(scene.media.size());
   for (size_t i = 0; i < scene.materials.size(); ++i)

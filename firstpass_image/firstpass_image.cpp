@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/rng.h"
+#include "firstpass_image/firstpass_media.h"
 #include "materials/bsdf.h"
 #include "scene/camera_rays.h"
 
@@ -20,7 +21,8 @@ class FirstPassWorker final : public PixelWorker {
  public:
   FirstPassWorker(const RenderScene& scene, const Pass1Solution& solution, const CornerValues* corners,
                   const PinholeCamera& camera, const FirstPassImageSettings& settings)
-      : scene_(scene), solution_(solution), corners_(corners), camera_(camera), settings_(settings) {}
+      : scene_(scene), solution_(solution), corners_(corners), camera_(camera), settings_(settings), media_(scene),
+        cameraMedia_(media_.stackAt(camera.position())) {}
 
   FilmSample trace(int x, int y, uint32_t sampleIndex) const override {
     const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
@@ -34,15 +36,38 @@ class FirstPassWorker final : public PixelWorker {
     FilmSample sample;
     Rgb throughput{1.0f};
     Rgb albedoTint{1.0f};  // throughput without the eta^2 radiance compression, as the path tracer's
+    MediumStack media = cameraMedia_;
+    float travelled = 0;  // before `ray` began (index-matched boundaries crossed)
     for (int depth = 0;; ++depth) {
       ++sample.rays;
-      const std::optional<Hit> hit = scene_.intersect(ray);
+      std::optional<Hit> hit = scene_.intersect(ray);
+      // Through the media to the next visible surface: the volume elements' light in front of
+      // it, its own seen attenuated; index-matched boundaries crossed as if absent.
+      for (int crossing = 0; media_.any(); ++crossing) {
+        const MediumIndex medium = media.current();
+        const MediumSegment inside = media_.segment(medium, ray, hit ? hit->t : kInfinity);
+        if (!inside.empty()) {
+          const MediumMarch march = marchThroughVolumeElements(solution_, media_, medium, ray, inside);
+          sample.radiance += throughput * march.inScattered;
+          throughput *= march.transmittance;
+        }
+        if (!hit || crossing == SceneMedia::kMaxCrossings) break;
+        if (!scene_.material(hit->triangle).isIndexMatchedBoundary()) break;
+        const SurfacePoint boundary = scene_.surfacePoint(ray, *hit);
+        throughput *= scene_.baseColor(boundary);
+        albedoTint *= scene_.baseColor(boundary);
+        media_.cross(media, boundary, ray.direction);
+        if (depth == 0) travelled += hit->t;
+        ray = Ray{scene_.spawnRayOrigin(boundary, ray.direction), ray.direction};
+        ++sample.rays;
+        hit = scene_.intersect(ray);
+      }
       if (!hit) return sample;
       const SurfacePoint point = scene_.surfacePoint(ray, *hit);
       if (depth == 0) {
         sample.hitSomething = true;
         sample.normal = point.frontFace ? point.shadingNormal : -point.shadingNormal;
-        sample.depth = hit->t * length(ray.direction);
+        sample.depth = travelled + hit->t * length(ray.direction);
       }
       const Material& material = scene_.description().materials[point.material];
       const bool emitting = material.isEmissive() && (point.frontFace || material.doubleSided);
@@ -57,6 +82,7 @@ class FirstPassWorker final : public PixelWorker {
         if (!s) return sample;
         throughput *= s->weight;
         albedoTint *= s->weight / s->radianceScale;
+        if (s->transmitted) media_.cross(media, point, s->direction);
         ray = Ray{offsetRayOrigin(point.position, point.geometricNormal, s->direction), s->direction};
         continue;
       }
@@ -79,6 +105,8 @@ class FirstPassWorker final : public PixelWorker {
   const CornerValues* corners_;
   const PinholeCamera& camera_;
   const FirstPassImageSettings& settings_;
+  SceneMedia media_;
+  MediumStack cameraMedia_;
 };
 
 }  // namespace

@@ -162,7 +162,8 @@ constexpr std::array<RenderMethod, 4> kMethods{{
     {"final", "pass 1 + final gather",
      kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame},
     {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame},
-    {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame},
+    {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame,
+     true},
     {"path", "the reference path tracer", kCommonOptions, renderPathFrame, true},
 }};
 

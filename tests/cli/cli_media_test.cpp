@@ -47,7 +47,7 @@ TEST(CliInfo, ListsEachMedium) {
   const CommandResult r = runTwopass("info fog.gltf", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const char* line : {
-           "media: 2 (rendered by --method path and computed by pass 1; final, guided and firstpass treat them as "
+           "media: 2 (rendered by --method path and firstpass, computed by pass 1; final and guided treat them as "
            "vacuum)",
            "  [0] fog-box: inside material 'fog-box'",
            "      sigma_a (1, 2, 3) 1/m, sigma_s (1, 0, 0) 1/m, g 0.5",
@@ -93,10 +93,10 @@ TEST(CliRenderMedia, OtherMethodsSayTheyIgnoreMedia) {
   const auto dir = freshTestDir("render-media-final");
   writeFogBox(dir, false, true);
   const CommandResult r =
-      runTwopass("render fog.gltf --method firstpass --particles 2000 --resolution 16x12 -o fog.exr --quiet", dir);
+      runTwopass("render fog.gltf --method final --particles 2000 --spp 1 --resolution 16x12 -o fog.exr --quiet", dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("--method firstpass does not render participating media yet: every medium acts as vacuum "
-                       "(--method path renders them)"),
+  EXPECT_NE(r.err.find("--method final does not render participating media yet: every medium acts as vacuum "
+                       "(--method firstpass, path renders them)"),
             std::string::npos)
       << r.err;
 }
