@@ -15,8 +15,8 @@ class RenderScene;
 
 inline constexpr uint32_t kNoIndex = 0xffffffffu;
 
-// What an ElementId names. Volume elements (participating media) are reserved for the
-// media extension; lights are the punctual lights of the scene (link sources only).
+// What an ElementId names. Volume elements are the boxes of participating media
+// (volume_elements.h); lights are the punctual lights of the scene (link sources only).
 enum class ElementKind : uint8_t { Surface = 0, Cluster = 1, Volume = 2, Light = 3 };
 
 // 2 bits of kind, 30 bits of index.

@@ -16,7 +16,7 @@ enum LinkFlags : uint8_t {
   // The particle went through mirror or glass on the way; the link's source is then the
   // root element of the last mirror / glass patch it left (the apparent source).
   kLinkSpecular = 1,
-  kLinkMedium = 2,    // reserved: the particle crossed a participating medium
+  kLinkMedium = 2,    // the particle crossed a participating medium, or the receiver is a volume element
   // With kLinkSpecular: the emitted share of the light, along a chain of mirror and glass
   // vertices that only gather rays can find (SpecularChain::gatherOnly). Pass 2's final
   // gather may take this light from the link instead of from its rays.
