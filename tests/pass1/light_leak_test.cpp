@@ -115,7 +115,9 @@ TEST(LightLeakGuards, FlagsDecidedOnFirstUseAreTheFlagsComputedAtOnce) {
     EXPECT_EQ(lazy.mayReceive(leaf), eager.clusterMayReceive(leaf));
     const std::vector<uint8_t> decided = lazy.decided();
     for (uint32_t c = 0; c < count; ++c)
-      if (c != leaf) EXPECT_EQ(decided[c], 0) << "cluster " << c << " was decided without being asked";
+      if (c != leaf) {
+        EXPECT_EQ(decided[c], 0) << "cluster " << c << " was decided without being asked";
+      }
   }
   const LazyClusterReceivers lazy(scene, h);
   tbb::parallel_for(uint32_t(0), count, [&](uint32_t k) {
