@@ -82,11 +82,9 @@ void describeMedia(const SceneDescription& scene, std::ostream& out) {
   for (size_t i = 0; i < scene.media.size(); ++i) {
     const HomogeneousMedium& m = scene.media[i];
     const Rgb sigmaT = m.sigmaT();
-    Rgb albedo, meanFreePath;
-    for (int c = 0; c < 3; ++c) {
-      albedo[c] = sigmaT[c] > 0 ? m.sigmaS[c] / sigmaT[c] : 0.0f;
-      meanFreePath[c] = sigmaT[c] > 0 ? 1.0f / sigmaT[c] : kInfinity;
-    }
+    const Rgb albedo = m.albedo();
+    Rgb meanFreePath;
+    for (int c = 0; c < 3; ++c) meanFreePath[c] = sigmaT[c] > 0 ? 1.0f / sigmaT[c] : kInfinity;
     out << "  [" << i << "] " << m.name << ": "
         << (i == scene.sceneMedium ? "fills the scene" : "inside material '" + owner[i] + "'") << "\n";
     out << "      sigma_a " << formatVec(m.sigmaA) << " 1/m, sigma_s " << formatVec(m.sigmaS) << " 1/m, g " << m.g

@@ -18,6 +18,11 @@ struct HomogeneousMedium {
   Rgb sigmaS{0.0f};     // scattering, 1/m
   float g = 0.0f;       // Henyey-Greenstein asymmetry, in (-1, 1)
   Rgb sigmaT() const { return sigmaA + sigmaS; }
+  // The single-scattering albedo sigma_s / sigma_t per channel (0 where sigma_t is).
+  Rgb albedo() const {
+    const Rgb t = sigmaT();
+    return {t.x > 0 ? sigmaS.x / t.x : 0.0f, t.y > 0 ? sigmaS.y / t.y : 0.0f, t.z > 0 ? sigmaS.z / t.z : 0.0f};
+  }
 };
 
 // An index into SceneDescription::media, or kVacuum.

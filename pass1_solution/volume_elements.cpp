@@ -3,22 +3,12 @@
 #include "scene/render_scene.h"
 
 namespace twopass {
-namespace {
-
-Rgb albedoOfMedium(const HomogeneousMedium& medium) {
-  const Rgb t = medium.sigmaT();
-  return {t.x > 0 ? medium.sigmaS.x / t.x : 0.0f, t.y > 0 ? medium.sigmaS.y / t.y : 0.0f,
-          t.z > 0 ? medium.sigmaS.z / t.z : 0.0f};
-}
-
-}  // namespace
-
 void VolumeElements::rebuildMediumTables(const RenderScene& scene) {
   const SceneDescription& d = scene.description();
   albedo_.clear();
   scattering_.clear();
   for (const HomogeneousMedium& medium : d.media) {
-    albedo_.push_back(albedoOfMedium(medium));
+    albedo_.push_back(medium.albedo());
     scattering_.push_back(luminance(medium.sigmaS));
   }
 }

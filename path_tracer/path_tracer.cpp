@@ -7,16 +7,6 @@
 #include "materials/bsdf.h"
 
 namespace twopass {
-namespace {
-
-Rgb singleScatteringAlbedo(const HomogeneousMedium& medium) {
-  const Rgb sigmaT = medium.sigmaT();
-  return {sigmaT.x > 0.0f ? medium.sigmaS.x / sigmaT.x : 0.0f, sigmaT.y > 0.0f ? medium.sigmaS.y / sigmaT.y : 0.0f,
-          sigmaT.z > 0.0f ? medium.sigmaS.z / sigmaT.z : 0.0f};
-}
-
-}  // namespace
-
 PathTracer::PathTracer(const RenderScene& scene, const LightSampler& lights, const PinholeCamera& camera,
                        const PathTracerSettings& settings)
     : scene_(scene), lights_(lights), camera_(camera), settings_(settings), media_(scene),
@@ -146,7 +136,7 @@ PathSample PathTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
         const Vec3 wo = -ray.direction;
         const HomogeneousMediumModel& model = media_.model(collision.view.medium);
         if (!albedoDone) {
-          out.albedo = albedoTint * singleScatteringAlbedo(media_.medium(collision.view.medium));
+          out.albedo = albedoTint * media_.medium(collision.view.medium).albedo();
           albedoDone = true;
           volumePath = true;
         }
