@@ -65,6 +65,8 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   request.previewEvery = options.previewEvery;
   Pass2Settings& gather = request.gather;
   if (options.alpha) gather.alpha = *options.alpha;
+  // A share asked for is a fixed share, unless the adaptive one is asked for too.
+  if (options.alpha) gather.adaptiveShare = false;
   if (options.adaptiveShare) gather.adaptiveShare = *options.adaptiveShare;
   if (options.mirrorLight) gather.mirrorLight = *options.mirrorLight;
   if (options.glassLight) gather.glassLight = *options.glassLight;

@@ -173,15 +173,17 @@ OptionTable<RenderOptions> makeRenderTable() {
        .set = assign(&R::previewEvery)},
       {.names = {"--alpha"}, .kind = ValueKind::Float, .valueName = "A", .real = {Pass2Settings::kMinAlpha, 1},
        .defaultShown = formatNumber(gather.alpha), .methods = kGatherMethods,
-       .help = "BSDF share of the gather mixture (default {default})", .set = assign(&R::alpha)},
+       .help = "a fixed BSDF share of the gather mixture instead of the learned one, unless "
+               "--adaptive-mixture on is given too (default {default} with --adaptive-mixture off)",
+       .set = assign(&R::alpha)},
       {.names = {"--short-ray"}, .kind = ValueKind::Float, .valueName = "F", .real = {0, 1e6},
        .defaultShown = formatNumber(gather.shortRayFactor), .methods = kMethodFinal,
        .help = "gather rays shorter than F element sizes continue the path (default {default}; 4 pays in renders "
                "of thousands of samples per pixel)",
        .set = assign(&R::shortRayFactor)},
       onOffOption("--adaptive-mixture", gather.adaptiveShare, kGatherMethods, &R::adaptiveShare,
-                  "each gathering point's BSDF share from its links' statistics instead of --alpha (default "
-                  "{default}, see pass2_gather/mixture_share.h)"),
+                  "each gathering point's BSDF share learned from a few gather samples before the render "
+                  "instead of --alpha (default {default}, see pass2_gather/mixture_learning.h)"),
       onOffOption("--mirror-light", gather.mirrorLight, kGatherMethods, &R::mirrorLight,
                   "next-event estimation through the planar mirrors the links name (default {default}, see "
                   "pass2_gather/mirror_light.h)"),

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/flush_to_zero.h"
 #include "pass2_gather/gather_tracer.h"
+#include "pass2_gather/mixture_learning.h"
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
 
@@ -40,10 +41,11 @@ class GatherWorker final : public PixelWorker {
 
 }  // namespace
 
-GatherMixture buildGatherTables(const Pass1Solution& solution, const Pass2Settings& settings) {
+GatherMixture buildGatherTables(const RenderScene& scene, const Pass1Solution& solution, const Pass2Settings& settings) {
   ScopedFlushToZero flush;
   GatherMixture mixture(solution);
   if (settings.mode == GatherMode::Final && settings.smoothGather) mixture.buildCornerValues();
+  if (settings.adaptiveShare) learnGatherShares(scene, mixture);
   return mixture;
 }
 
@@ -52,7 +54,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solutio
                                     const ProgressCallback& progress) {
   validate(settings);
   const auto start = std::chrono::steady_clock::now();
-  const GatherMixture mixture = buildGatherTables(solution, settings);
+  const GatherMixture mixture = buildGatherTables(scene, solution, settings);
   return renderFinalGather(scene, mixture, camera, settings, cancel, progress, start);
 }
 

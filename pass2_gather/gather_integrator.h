@@ -36,8 +36,9 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const Pass1Solutio
 
 // The gather tables renderFinalGather builds for `settings`: GatherMixture(solution)
 // (milliseconds on the repository's scenes), and for final mode with smoothGather the corner
-// table (without which gather rays read flat element values).
-GatherMixture buildGatherTables(const Pass1Solution& solution, const Pass2Settings& settings);
+// table (without which gather rays read flat element values), and with adaptiveShare each
+// chain head's learned BSDF share (mixture_learning.h: a few rays per head).
+GatherMixture buildGatherTables(const RenderScene& scene, const Pass1Solution& solution, const Pass2Settings& settings);
 
 // The same with gather tables built beforehand (once for several frames from one solution);
 // the time budget and renderSeconds count from `start`, so a caller that built the tables

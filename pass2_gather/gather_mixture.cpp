@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pass2_gather/mixture_share.h"
 
 namespace twopass {
 
@@ -77,30 +76,61 @@ void GatherMixture::sourcesAt(ElementId leaf, GatherSources& out) const {
   out.adaptiveShare = 1.0f;
   if (!leaf.valid() || leaf.kind() != ElementKind::Surface || leaf.index() >= elementRecords_.size()) return;
   double total = 0;
-  std::array<float, GatherSources::kMaxReceivers> shareLevels;
   // The skip pointers already stop back sides at their root (clusters hold front sides only).
   const ReceiverRecord& own = elementRecords_[leaf.index()].receiver;
   for (ElementId id = own.weight > 0 ? leaf : own.up; id.valid() && out.count < GatherSources::kMaxReceivers;) {
     const ReceiverRecord& record = receiverOf(id);
-    shareLevels[size_t(out.count)] = float(record.shareLevel);
+    // The chain head's share: every leaf of one head has this same mixture.
+    if (out.count == 0) out.adaptiveShare = MixtureLearning::shareOfLevel(record.shareLevel);
     out.receivers[size_t(out.count++)] = {record.first,        record.count,         record.weight, 0.0f,
                                           record.specularFirst, record.specularCount};
     total += record.weight;
     id = record.up;
   }
   double running = 0;
-  float share = 0;
   for (int i = 0; i < out.count; ++i) {
     GatherSources::Receiver& r = out.receivers[size_t(i)];
     r.probability = float(r.probability / total);
     running += r.probability;
     r.cdf = float(running);
-    share += r.probability * shareLevels[size_t(i)];
   }
-  if (out.count > 0) {
-    out.receivers[size_t(out.count - 1)].cdf = 1.0f;
-    out.adaptiveShare = std::clamp(share / float(MixtureShareModel::kShareLevels), MixtureShareModel::kMinShare, 1.0f);
+  if (out.count > 0) out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+}
+
+GatherMixture::ChainHeads GatherMixture::chainHeads() const {
+  const std::vector<SurfaceElement>& elements = solution_->hierarchy.elements();
+  const std::vector<Patch>& patches = solution_->hierarchy.patches();
+  // Per leaf its head, then a counting sort by head (element heads first, then clusters).
+  const size_t elementCount = elements.size();
+  auto slotOf = [&](ElementId id) { return id.kind() == ElementKind::Surface ? id.index() : elementCount + id.index(); };
+  std::vector<uint32_t> count(elementCount + clusterReceivers_.size() + 1, 0);
+  std::vector<uint32_t> headOf(elementCount, kNoIndex);
+  for (uint32_t e = 0; e < elementCount; ++e) {
+    if (!elements[e].isLeaf() || !patches[elements[e].patch].diffuse) continue;
+    const ReceiverRecord& own = elementRecords_[e].receiver;
+    const ElementId head = own.weight > 0 ? ElementId::make(ElementKind::Surface, e) : own.up;
+    if (!head.valid()) continue;
+    headOf[e] = uint32_t(slotOf(head));
+    ++count[headOf[e]];
   }
+  ChainHeads out;
+  std::vector<uint32_t> position(count.size(), 0);
+  for (size_t slot = 0; slot + 1 < count.size(); ++slot) {
+    if (count[slot] == 0) continue;
+    out.heads.push_back(slot < elementCount ? ElementId::make(ElementKind::Surface, uint32_t(slot))
+                                            : ElementId::make(ElementKind::Cluster, uint32_t(slot - elementCount)));
+    out.firstLeaf.push_back(uint32_t(out.leaves.size()));
+    position[slot] = uint32_t(out.leaves.size());
+    out.leaves.resize(out.leaves.size() + count[slot]);
+  }
+  out.firstLeaf.push_back(uint32_t(out.leaves.size()));
+  for (uint32_t e = 0; e < elementCount; ++e)
+    if (headOf[e] != kNoIndex) out.leaves[position[headOf[e]]++] = e;
+  return out;
+}
+
+void GatherMixture::setShareLevel(ElementId head, uint32_t level) {
+  receiverOf(head).shareLevel = std::min(level, MixtureLearning::kShareLevels) & 0xffu;
 }
 
 void GatherMixture::prefetchChain(ElementId leaf) const {

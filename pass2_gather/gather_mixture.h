@@ -49,7 +49,7 @@
 
 #include "core/math.h"
 #include "pass1_solution/pass1_solution.h"
-#include "pass2_gather/mixture_share.h"
+#include "pass2_gather/mixture_learning.h"
 
 namespace twopass {
 
@@ -78,7 +78,7 @@ struct GatherSources {
   };
   std::array<Receiver, kMaxReceivers> receivers;
   int count = 0;
-  // The BSDF share its receivers' links prefer, weighted by their P_R (mixture_share.h).
+  // The BSDF share learned for the chain's head (mixture_learning.h).
   float adaptiveShare = 1.0f;
   bool empty() const { return count == 0; }
 };
@@ -231,6 +231,21 @@ class GatherMixture {
     if (r.cornerOffset == kNoIndex) return r.reflected;
     return interpolateCorners(&corners_.radiosity[r.cornerOffset], r.quad != 0, leafSt);
   }
+  // The receivers that start some leaf's chain (sourcesAt begins there), each with the
+  // diffuse leaves whose chain it starts: all of them get the same mixture and share.
+  struct ChainHeads {
+    std::vector<ElementId> heads;
+    std::vector<uint32_t> firstLeaf;  // heads.size() + 1 offsets into leaves
+    std::vector<uint32_t> leaves;     // element indices, ascending per head
+  };
+  ChainHeads chainHeads() const;
+  // The BSDF share, as a level of MixtureLearning, that the points whose chain starts at
+  // `head` take with Pass2Settings::adaptiveShare (mixture_learning.h learns it).
+  void setShareLevel(ElementId head, uint32_t level);
+  uint32_t shareLevelOf(ElementId head) const { return receiverOf(head).shareLevel; }
+  // The next receiver up a chain (invalid at its end).
+  ElementId chainNext(ElementId receiver) const { return receiverOf(receiver).up; }
+
   size_t entryCount() const { return entries_.size(); }
   size_t bytesUsed() const;
 
@@ -246,7 +261,7 @@ class GatherMixture {
     float weight = 0;    // total link weight; 0: no entries
     uint32_t first = 0;  // into entries_
     uint32_t count : 24 = 0;      // kMaxEntriesPerReceiver bounds it
-    uint32_t shareLevel : 8 = 0;  // MixtureShareModel::preferredLevel of its links
+    uint32_t shareLevel : 8 = 0;  // as a head: its learned share (mixture_learning.h)
     uint32_t specularFirst = 0;  // into specular_
     uint32_t specularCount = 0;
   };
@@ -285,6 +300,9 @@ class GatherMixture {
   const ReceiverRecord& receiverOf(ElementId id) const {
     return id.kind() == ElementKind::Surface ? elementRecords_[id.index()].receiver : clusterReceivers_[id.index()];
   }
+  ReceiverRecord& receiverOf(ElementId id) {
+    return id.kind() == ElementKind::Surface ? elementRecords_[id.index()].receiver : clusterReceivers_[id.index()];
+  }
   Region regionOf(ElementId id) const;
   float reflectedShare(ElementId source) const;
   bool isSpecularSource(ElementId source) const;
@@ -293,23 +311,6 @@ class GatherMixture {
   void buildEntries();
   void linkReceivers();
   void buildRecords();
-  // For the share model (mixture_share.h), during the build: where each source's reflected
-  // light lies (samplePoint draws points by it), and the clusters' centres.
-  struct LitRegion {
-    Vec3 centre;  // power-weighted
-    float area;   // P^2 / sum B_r^2 A: the area the light covers
-    float radiosity = 0;  // sum B_r^2 A / P: the mean B_r where samplePoint draws points
-  };
-  struct SourceGeometry {
-    std::vector<LitRegion> elementLit, clusterLit;
-    std::vector<Vec3> clusterCentre;
-  };
-  SourceGeometry sourceGeometry() const;
-  // A receiver's centre and normal (zero for a cluster: no orientation known).
-  void receiverGeometry(ElementId id, const SourceGeometry& g, Vec3* centre, Vec3* normal) const;
-  // c_S and v_S of MixtureShareModel for one entry.
-  LinkSpread spreadOf(Vec3 receiverCentre, Vec3 receiverNormal, const MixtureEntry& entry,
-                      const SourceGeometry& g) const;
 
   const Pass1Solution* solution_;
   // Per element, what the descents read: leafAt by position, samplePoint by power. Four

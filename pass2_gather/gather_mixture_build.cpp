@@ -8,7 +8,6 @@
 
 #include "core/error.h"
 #include "pass2_gather/gather_mixture.h"
-#include "pass2_gather/mixture_share.h"
 
 namespace twopass {
 
@@ -137,8 +136,6 @@ void GatherMixture::buildEntries() {
   specular_.clear();
   causticAtFirst_.clear();
   const std::vector<Link>& links = solution_->links.all();
-  const SourceGeometry geometry = sourceGeometry();
-  std::vector<LinkSpread> spread;
   // Links are sorted by (receiver, source, flags): a receiver's links are one run, and its
   // links from one source (several flags) are adjacent.
   for (size_t first = 0; first < links.size();) {
@@ -147,11 +144,9 @@ void GatherMixture::buildEntries() {
     while (last < links.size() && links[last].receiver == receiver) ++last;
     const size_t start = entries_.size();
     double total = 0;
-    uint64_t hits = 0;
     for (size_t i = first; i < last; ++i) {
       const float w = linkWeight(links[i], receiver);
       if (!(w > 0)) continue;
-      hits += links[i].hits;
       if (entries_.size() > start && entries_.back().source == links[i].source) {
         entries_.back().probability += w;
         entries_.back().irradiance += linkIrradiance(links[i], receiver);
@@ -200,13 +195,8 @@ void GatherMixture::buildEntries() {
                                                                        : clusterReceivers_[receiver.index()];
       record.first = uint32_t(start);
       record.count = uint32_t(entries_.size() - start) & kMaxEntriesPerReceiver;
-      Vec3 receiverCentre, receiverNormal;
-      receiverGeometry(receiver, geometry, &receiverCentre, &receiverNormal);
-      spread.clear();
-      for (size_t i = start; i < entries_.size(); ++i)
-        spread.push_back(spreadOf(receiverCentre, receiverNormal, entries_[i], geometry));
-      record.shareLevel =
-          MixtureShareModel::preferredLevel(spread, uint32_t(std::min<uint64_t>(hits, UINT32_MAX))) & 0xffu;
+      // Cosine sampling only until mixture_learning.h learns the head's share.
+      record.shareLevel = MixtureLearning::kShareLevels;
       record.weight = float(total);
       record.specularFirst = uint32_t(specular_.size());
       for (size_t i = start; i < entries_.size(); ++i)
@@ -227,102 +217,6 @@ void GatherMixture::buildEntries() {
     bounds_[i] = {m.regionBegin, m.regionEnd, m.probability * m.inversePower, m.probability * m.inverseArea};
   }
   linkReceivers();
-}
-
-GatherMixture::SourceGeometry GatherMixture::sourceGeometry() const {
-  const ElementHierarchy& h = solution_->hierarchy;
-  const std::vector<SurfaceElement>& elements = h.elements();
-  // Per element subtree, in double (a small cluster's sum is the difference of two large
-  // prefix sums): reflected power P = sum B_r A, Q = sum B_r^2 A, and P x (the lit centre).
-  struct Sums {
-    double power = 0, squared = 0, area = 0;
-    std::array<double, 3> litCentre{0, 0, 0}, centre{0, 0, 0};  // times power / times area
-  };
-  std::vector<Sums> sums(elements.size());
-  for (size_t i = elements.size(); i-- > 0;) {  // children come after their parents
-    Sums& s = sums[i];
-    if (elements[i].isLeaf()) {
-      const double b = luminance(elementRecords_[i].reflected), a = elements[i].area;
-      const Vec3 c = h.elementCentroid(uint32_t(i));
-      s = {b * a, b * b * a, a, {b * a * c.x, b * a * c.y, b * a * c.z}, {a * c.x, a * c.y, a * c.z}};
-    } else {
-      for (uint32_t k = 0; k < 4; ++k) {
-        const Sums& c = sums[elements[i].firstChild + k];
-        s.power += c.power, s.squared += c.squared, s.area += c.area;
-        for (int j = 0; j < 3; ++j) s.litCentre[size_t(j)] += c.litCentre[size_t(j)], s.centre[size_t(j)] += c.centre[size_t(j)];
-      }
-    }
-  }
-  // Where the light of a source lies: its power-weighted centre, and the area it covers, the
-  // participation ratio P^2 / Q (its whole area if evenly lit; a sun patch on a floor: the patch).
-  auto litOf = [](const Sums& s, Vec3 fallback, float area) {
-    if (!(s.power > 0) || !(s.squared > 0)) return LitRegion{fallback, area, 0.0f};
-    const Vec3 c(float(s.litCentre[0] / s.power), float(s.litCentre[1] / s.power), float(s.litCentre[2] / s.power));
-    return LitRegion{c, float(std::min(double(area), s.power * s.power / s.squared)), float(s.squared / s.power)};
-  };
-  SourceGeometry g;
-  g.elementLit.resize(elements.size());
-  for (size_t i = 0; i < elements.size(); ++i)
-    g.elementLit[i] = litOf(sums[i], h.elementCentroid(uint32_t(i)), elements[i].area);
-  const std::vector<uint32_t>& order = h.clusterPatchOrder();
-  std::vector<Sums> prefix(order.size() + 1);
-  for (size_t i = 0; i < order.size(); ++i) {
-    const Sums& a = prefix[i];
-    const Sums& b = sums[order[i]];
-    Sums& s = prefix[i + 1];
-    s = {a.power + b.power, a.squared + b.squared, a.area + b.area, {}, {}};
-    for (size_t j = 0; j < 3; ++j) s.litCentre[j] = a.litCentre[j] + b.litCentre[j], s.centre[j] = a.centre[j] + b.centre[j];
-  }
-  g.clusterCentre.assign(h.clusters().size(), Vec3(0.0f));
-  g.clusterLit.resize(h.clusters().size());
-  for (size_t c = 0; c < h.clusters().size(); ++c) {
-    const Sums& a = prefix[h.clusters()[c].firstPatch];
-    const Sums& b = prefix[h.clusters()[c].firstPatch + h.clusters()[c].patchCount];
-    Sums d{b.power - a.power, b.squared - a.squared, b.area - a.area, {}, {}};
-    for (size_t j = 0; j < 3; ++j) d.litCentre[j] = b.litCentre[j] - a.litCentre[j], d.centre[j] = b.centre[j] - a.centre[j];
-    if (d.area > 0)
-      g.clusterCentre[c] = Vec3(float(d.centre[0] / d.area), float(d.centre[1] / d.area), float(d.centre[2] / d.area));
-    g.clusterLit[c] = litOf(d, g.clusterCentre[c], h.clusters()[c].area);
-  }
-  return g;
-}
-
-void GatherMixture::receiverGeometry(ElementId id, const SourceGeometry& g, Vec3* centre, Vec3* normal) const {
-  *centre = Vec3(0.0f);
-  *normal = Vec3(0.0f);  // unknown: a cluster
-  if (id.kind() == ElementKind::Surface && id.index() < solution_->hierarchy.elements().size()) {
-    *centre = solution_->hierarchy.elementCentroid(id.index());
-    *normal = solution_->hierarchy.elementNormal(id.index());
-  } else if (id.kind() == ElementKind::Cluster && id.index() < g.clusterCentre.size()) {
-    *centre = g.clusterCentre[id.index()];
-  }
-}
-
-LinkSpread GatherMixture::spreadOf(Vec3 receiverCentre, Vec3 receiverNormal, const MixtureEntry& entry,
-                                   const SourceGeometry& g) const {
-  const ElementHierarchy& h = solution_->hierarchy;
-  const ElementId source = entry.source;
-  LitRegion lit{};
-  Vec3 sourceNormal(0.0f);  // unknown: a cluster
-  if (source.kind() == ElementKind::Surface && source.index() < h.elements().size()) {
-    // Mirror and glass sources hold no reflected light: their points are uniform.
-    lit = isSpecularSource(source) ? LitRegion{h.elementCentroid(source.index()), h.elements()[source.index()].area, 0}
-                                   : g.elementLit[source.index()];
-    sourceNormal = h.elementNormal(source.index());
-  } else if (source.kind() == ElementKind::Cluster && source.index() < g.clusterLit.size()) {
-    lit = g.clusterLit[source.index()];
-  } else {
-    return {entry.probability, 0.0f, 1.0f};
-  }
-  const float geometric =
-      MixtureShareModel::bsdfHitProbability(receiverCentre, receiverNormal, lit.centre, sourceNormal, lit.area);
-  // Pass 1's own answer where the source holds light: the irradiance it delivered is its mean
-  // radiosity times the projected solid angle (over pi) of its part the receiver sees. Less
-  // than the geometry says: the rest is hidden, and link samples aimed there are lost.
-  const float delivered = luminance(entry.irradiance);
-  if (!(lit.radiosity > 0) || !(delivered > 0) || !(geometric > 0)) return {entry.probability, geometric, 1.0f};
-  const float seen = std::min(delivered / lit.radiosity, 1.0f);
-  return {entry.probability, seen, std::min(seen / geometric, 1.0f)};
 }
 
 // Skip pointers: the nearest strict ancestor holding entries, so a gathering point walks

@@ -19,18 +19,17 @@ enum class GatherMode : uint8_t {
 
 // The shared camera-render settings (16 samples per pixel by default), then pass 2's own.
 struct Pass2Settings : CameraRenderSettings {
-  // Share of BSDF (cosine) sampling in the gather mixture; the rest follows the links. 0.7 is
-  // within a few per cent of the best on every measured scene but the office's guided and the
-  // mirror room's final.
+  // Share of BSDF (cosine) sampling in the gather mixture without adaptiveShare; the rest
+  // follows the links. 0.7 is within a few per cent of the best fixed share on every measured
+  // scene but the office's guided and the mirror room's final.
   // Measured: bench/SPEED_ACCURACY.md, "Pass2Settings::alpha".
   float alpha = 0.7f;
-  // Each gathering point takes its BSDF share from its links' statistics instead of alpha
-  // (pass2_gather/mixture_share.h, --adaptive-mixture): 0.5 where the links' light is
-  // concentrated in a small solid angle (a sun patch), 1 where it is broad, hidden or few
-  // particles describe it. Off: against alpha 0.7 it gained on the office, the Cornell box and
-  // the country kitchen and lost on the sun-patch room, the kitchen and the mirror room.
-  // Measured: bench/SPEED_ACCURACY.md, "An adaptive gather mixture".
-  bool adaptiveShare = false;
+  // Each gathering point takes the BSDF share learned for its chain head from a few gather
+  // samples before the render (pass2_gather/mixture_learning.h, --adaptive-mixture) instead of
+  // alpha: low where links find light that cosine sampling rarely does (a sun patch), 1 where
+  // they do not help (then no link pdf is evaluated either).
+  // Measured: bench/SPEED_ACCURACY.md, "An adaptive gather mixture" and its second attempt.
+  bool adaptiveShare = true;
   // Smallest alpha accepted (--alpha, pass 2): the BSDF share finds the light pass 1 missed.
   static constexpr float kMinAlpha = 1e-3f;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)

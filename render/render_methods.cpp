@@ -145,7 +145,7 @@ FrameResult renderGatherFrame(MethodContext& c, GatherMode mode) {
     settings.timeBudgetSeconds = 0;
     settings.samplesPerPixel = c.request.samplesPerPixel.value_or(Pass2Settings{}.samplesPerPixel);
   }
-  if (!c.shared.tables) c.shared.tables.emplace(buildGatherTables(solution, settings));
+  if (!c.shared.tables) c.shared.tables.emplace(buildGatherTables(c.scene, solution, settings));
   CameraRenderResult render =
       renderFinalGather(c.scene, *c.shared.tables, c.frame.camera, settings, c.cancel, c.observer.progress(), pass2Start);
   const std::string summary = describePass1(solution, origin) + "; pass 2: " + std::to_string(render.samplesPerPixel) +

@@ -25,7 +25,8 @@ struct Agreement {
 
 // Welch z per pixel channel between guided and path images of `scene`, K seeds each.
 Agreement compareGuidedWithPath(const RenderScene& scene, int guidedSpp, int pathSpp,
-                                const Camera& camera = kCornellCamera, bool adaptiveShare = false) {
+                                const Camera& camera = kCornellCamera,
+                                bool adaptiveShare = Pass2Settings{}.adaptiveShare) {
   const Pass1Solution solution = pass2test::solve(scene, 300'000);
   std::vector<RenderedImage> guided, path;
   for (int k = 0; k < kSeeds; ++k) {
@@ -110,25 +111,28 @@ TEST(Pass2Guided, AgreesWithThePathTracerPerPixelUnderAGlassCover) {
 // and contact everywhere. A link sample whose ray first hits another surface within the
 // hit-distance tolerance (0.1% of the distance: the other face of a thin slat) must not
 // count: that once gave guided +2% here (global z 5.9 in this test), when any leaf of the source cluster
-// was accepted instead of the very leaf sampled.
+// was accepted instead of the very leaf sampled. The path tracer takes 128 spp here: at 32
+// its own heavy tails (light behind the blinds, found by cosine sampling only) made 1.46% of
+// the pixel channels fail against guided with cosine sampling only (share 1 everywhere), 1.04%
+// at 64, while the global z stayed near -1.2 (bench/SPEED_ACCURACY.md, second attempt).
 TEST(Pass2Guided, AgreesWithThePathTracerInTheOffice) {
   SceneDescription d = loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "office" / "office.gltf");
   const Camera camera = selectCamera(d, "");
   const RenderScene scene(std::move(d));
-  const Agreement a = compareGuidedWithPath(scene, 32, 32, camera);
+  const Agreement a = compareGuidedWithPath(scene, 32, 128, camera);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
 
 // The sun-patch room of scenes/stress: one sunlit floor patch lights the rest, so most
-// gathering points take a low adaptive BSDF share (mixture_share.h, on here); the image
-// stays the path tracer's.
+// gathering points take a low learned BSDF share (mixture_learning.h); the image stays the
+// path tracer's.
 TEST(Pass2Guided, AgreesWithThePathTracerInTheSunPatchRoom) {
   SceneDescription d = loadGltfScene(std::filesystem::path(TWOPASS_SOURCE_DIR) / "scenes" / "stress" / "sun-patch" /
                                      "sun-patch.gltf");
   const Camera camera = selectCamera(d, "room");
   const RenderScene scene(std::move(d));
-  const Agreement a = compareGuidedWithPath(scene, 32, 64, camera, true);
+  const Agreement a = compareGuidedWithPath(scene, 32, 64, camera);
   EXPECT_LT(a.failingShare, 0.01);
   EXPECT_LT(std::fabs(a.globalZ), 4.0) << "guided " << a.guidedMean << ", path " << a.pathMean;
 }
