@@ -184,8 +184,11 @@ void learnGatherShares(const RenderScene& scene, GatherMixture& mixture) {
     double area = 0;
     for (uint32_t m = groupBegin[g]; m < groupBegin[g + 1]; ++m) area += areas[order[m]];
     if (!(area > 0)) return;
-    const uint32_t points = uint32_t(std::clamp(std::floor(double(L::kPointBudget) * area / totalArea),
-                                                double(L::kMinPoints), double(L::kMaxPoints)));
+    // A group still too small (its chain ends below the size: a back side, say) keeps share 1,
+    // so that the learning never takes more than the budget.
+    const double byArea = std::floor(double(L::kPointBudget) * area / totalArea);
+    if (byArea < double(L::kMinPoints)) return;
+    const uint32_t points = uint32_t(std::min(byArea, double(L::kMaxPoints)));
     Moments moments;
     GatherSources sources;
     uint32_t sourcesMember = kNoIndex;  // the head (in order) whose mixture `sources` is
