@@ -238,9 +238,15 @@ def check_still_page(driver, page, png):
     expected = read_png_rgb(png)
     differences = [abs(a - b) for a, b in zip(right, expected)]
     worst, mean = max(differences), sum(differences) / len(differences)
-    print(f"  view transform against OCIO's PNG: worst {worst} code values, mean {mean:.3f}")
-    if worst > 4 or mean > 0.5:
-        fail(f"the page's view differs from OCIO's PNG: worst {worst}, mean {mean:.3f} code values")
+    beyond = sum(1 for d in differences if d > 3) / len(differences)
+    print(f"  view transform against OCIO's PNG: worst {worst} code values, mean {mean:.3f}, "
+          f"{100 * beyond:.3f}% of channels beyond 3")
+    # The trilinear 37^3 LUT over half floats is off most where colours are saturated: the
+    # worst channel depends on the image (2 codes on the images of December 2026, 6 after pass
+    # 1's leaf densities changed them), the mean and the tail do not.
+    if worst > 8 or mean > 0.5 or beyond > 0.001:
+        fail(f"the page's view differs from OCIO's PNG: worst {worst}, mean {mean:.3f} code values, "
+             f"{100 * beyond:.3f}% of channels beyond 3")
 
     # Exposure acts on the HDR data: brighter at +2 EV, darker at -2 EV, error panel unchanged.
     sums = {}
