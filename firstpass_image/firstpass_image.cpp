@@ -3,7 +3,7 @@
 #include <string>
 
 #include "core/rng.h"
-#include "firstpass_image/firstpass_media.h"
+#include "pass1_solution/volume_march.h"
 #include "materials/bsdf.h"
 #include "scene/camera_rays.h"
 

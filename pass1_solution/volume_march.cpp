@@ -1,4 +1,4 @@
-#include "firstpass_image/firstpass_media.h"
+#include "pass1_solution/volume_march.h"
 
 #include <algorithm>
 #include <cmath>

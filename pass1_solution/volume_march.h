@@ -1,10 +1,9 @@
-// The first-pass image through participating media (issue 24): along each segment of a camera
-// path that lies in a medium, the light pass 1's volume elements scatter towards the camera
-// (their in-scattered radiance, isotropic, times the transmittance to them), and the
-// transmittance of the whole segment, by which whatever lies behind is seen. Each leaf the
+// Pass 1's light along a ray segment in a medium: what the volume elements scatter towards the
+// ray's origin (their in-scattered radiance, isotropic, times the transmittance to them), and
+// the transmittance of the whole segment, by which whatever lies behind is seen. Each leaf the
 // segment crosses is integrated exactly (homogeneous media, a constant in-scattered radiance
-// per leaf), so the march adds no noise: the image shows pass 1's octree as flat shading
-// shows its surface elements.
+// per leaf), so the march adds no noise. The first-pass image shows media with it; pass 2's
+// final reads it along gather rays, as it reads a surface element's radiosity at their end.
 #pragma once
 
 #include "core/math.h"
