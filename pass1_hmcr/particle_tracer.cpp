@@ -74,8 +74,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   SourceModel model;
   float sourceCosine = 1;
   ElementId sourceId = source.id;
-  // The media the particle is in (only read when the scene has any). Surfaces start in the
-  // scene's filling medium: a diffuse surface inside a closed medium is not looked for.
+  // The media the particle is in (only read when the scene has any).
   MediumStack media(scene.description().sceneMedium);
   if (source.id.kind() == ElementKind::Volume) {
     const uint32_t element = source.id.index();
@@ -116,6 +115,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   } else {
     const uint32_t leaf = source.id.index();
     const SurfaceElement& element = h.elements()[leaf];
+    if (ctx.patchStacks) media = (*ctx.patchStacks)[2 * size_t(element.patch) + (element.backSide ? 1 : 0)];
     const Patch& sourcePatch = h.patches()[element.patch];
     auto samplePoint = [&] {
       Vec2 st = rng.next2D();

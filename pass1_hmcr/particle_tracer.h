@@ -76,6 +76,9 @@ struct IterationContext {
   const SceneMedia* media = nullptr;
   const VolumeElements* volumes = nullptr;
   const std::vector<MediumStack>* lightStacks = nullptr;
+  // Per patch, front side then back: the media a particle leaving that side starts in (null:
+  // the filling medium, where no medium has a boundary mesh).
+  const std::vector<MediumStack>* patchStacks = nullptr;
   const std::vector<Vec3>* volumeAnchors = nullptr;
   const std::vector<Rgb>* volumeUnshot = nullptr;  // per volume element (interior: sums)
   float minVolumeFraction = 0;  // no volume element smaller than this share of its root

@@ -18,6 +18,7 @@
 #include "pass1_hmcr/pass1_progress.h"
 #include "pass1_hmcr/volume_state.h"
 #include "pass1_solution/specular_chain.h"
+#include "pass1_solution/volume_march.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
@@ -518,6 +519,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   h.setLeakGuards(clusterReceivers_->decided(), clusterReceivers_->rays());
   stats.rays += clusterReceivers_->rays();
   sol_.prepareQueries();
+  measureOpenVolume(scene_, sol_);
   phaseTime(&Pass1PhaseSeconds::finish);
   stats.seconds = elapsed();
 }

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "scene/light_sampler.h"
 #include "scene/scene_media.h"
 
@@ -20,10 +23,35 @@ void VolumeState::setUp(Pass1Solution& solution, const LightSampler& lights) {
   // Per light, the media at its position (a directional light's particles start outside the
   // scene: in the filling medium at most).
   lightStacks_.clear();
+  const TriangleGeometry& geometry = scene_.description().geometry;
   for (uint32_t i = 0; i < lights.lightCount(); ++i) {
-    const bool punctual = lights.lights()[i].kind != LightKind::Triangle;
-    const Vec3 at = punctual ? lights.sampleEmissionFrom(i, {0.5f, 0.5f}, {0.5f, 0.5f}).position : Vec3(0.0f);
-    lightStacks_.push_back(punctual ? media_.stackAt(at) : MediumStack());
+    const LightInfo& light = lights.lights()[i];
+    if (light.kind != LightKind::Triangle) {
+      lightStacks_.push_back(media_.stackAt(lights.sampleEmissionFrom(i, {0.5f, 0.5f}, {0.5f, 0.5f}).position));
+      continue;
+    }
+    // An emitting triangle: the media on its front, where it emits (a lamp inside a fogged
+    // room is in the fog; the filling medium at least).
+    const uint32_t t = light.index;
+    const Vec3 centre = (geometry.positions[geometry.indices[3 * t]] + geometry.positions[geometry.indices[3 * t + 1]] +
+                         geometry.positions[geometry.indices[3 * t + 2]]) /
+                        3.0f;
+    lightStacks_.push_back(media_.stackAt(offsetRayOrigin(centre, scene_.triangleNormal(t), scene_.triangleNormal(t))));
+  }
+  // Per patch side, the media a particle reflected from it starts in: a room inside a closed
+  // medium (dust in a box around the room) has every surface in it.
+  patchStacks_.clear();
+  if (media_.hasVolumeMedia()) {
+    const std::vector<Patch>& patches = solution.hierarchy.patches();
+    patchStacks_.resize(2 * patches.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, patches.size(), 256), [&](const auto& range) {
+      for (size_t p = range.begin(); p != range.end(); ++p) {
+        const Patch& patch = patches[p];
+        const Vec3 centre = patch.origin + (patch.edge1 + patch.edge2) * (patch.isQuad ? 0.5f : 1.0f / 3.0f);
+        patchStacks_[2 * p] = media_.stackAt(offsetRayOrigin(centre, patch.normal, patch.normal));
+        patchStacks_[2 * p + 1] = media_.stackAt(offsetRayOrigin(centre, patch.normal, -patch.normal));
+      }
+    });
   }
 }
 
@@ -32,6 +60,7 @@ void VolumeState::describe(IterationContext& context, const Pass1Solution& solut
   context.media = &media_;
   context.volumes = &solution.volumes;
   context.lightStacks = &lightStacks_;
+  context.patchStacks = patchStacks_.empty() ? nullptr : &patchStacks_;
   context.volumeAnchors = &anchors_;
   context.volumeUnshot = &unshot_;
   // The surfaces' minimum area fraction, as a fraction of a volume: the same edge ratio.

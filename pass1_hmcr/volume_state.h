@@ -59,6 +59,7 @@ class VolumeState {
   const RenderScene& scene_;
   SceneMedia media_;
   std::vector<MediumStack> lightStacks_;  // per light of the sampler, the media at its position
+  std::vector<MediumStack> patchStacks_;  // per patch, front then back: the media on that side
   std::vector<Rgb64> received_;
   std::vector<Rgb> unshot_;
   std::vector<Vec3> anchors_;  // first deposit, NaN until one

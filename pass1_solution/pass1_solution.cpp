@@ -152,7 +152,8 @@ size_t Pass1Solution::bytesUsed() const {
 }
 
 Rgb Pass1Solution::inScatteredRadiance(uint32_t volumeElement) const {
-  const float volume = volumes.elements()[volumeElement].volume();
+  float volume = volumes.elements()[volumeElement].volume();
+  if (volumeElement < volumeOpenShare.size()) volume *= volumeOpenShare[volumeElement];
   return volume > 0 ? volumePower[volumeElement] * (0.25f * kInvPi / volume) : Rgb(0.0f);
 }
 

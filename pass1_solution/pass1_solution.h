@@ -113,8 +113,13 @@ class Pass1Solution {
   // the power scattered in it, W (interior elements: the sum of their children).
   VolumeElements volumes;
   std::vector<Rgb> volumePower;
-  // In-scattered radiance of a volume element: its scattered power over 4 pi V, W/(m^3 sr)
-  // (sigma_s / (4 pi) x fluence; exact for g = 0, the isotropic average otherwise).
+  // Per volume element, the share of its box that is open medium rather than the inside of
+  // solid objects or the space behind walls (measureOpenVolume, volume_march.h): derived from
+  // the scene, not saved. Empty: the whole box.
+  std::vector<float> volumeOpenShare;
+  // In-scattered radiance of a volume element: its scattered power over 4 pi times the
+  // open part of its volume, W/(m^3 sr) (sigma_s / (4 pi) x fluence; exact for g = 0, the
+  // isotropic average otherwise).
   Rgb inScatteredRadiance(uint32_t volumeElement) const;
 
   // The leaf holding the light leaving `triangle` at barycentrics (b1, b2) on the given

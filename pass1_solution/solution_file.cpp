@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "pass1_solution/volume_march.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
@@ -499,6 +500,7 @@ Pass1Solution readSolution(const std::vector<unsigned char>& bytes, const std::s
   h.rebuildTriangleMaps(scene);
   h.rebuildClusterMembership();
   s.prepareQueries();
+  measureOpenVolume(scene, s);
   return s;
 }
 

@@ -17,6 +17,14 @@ struct MediumMarch {
   Rgb transmittance{1.0f};   // over the whole segment
 };
 
+// Fills solution.volumeOpenShare for the leaves that hold power: the share of K points
+// uniform in the box from which a random ray reaches a surface's front or leaves the scene
+// (two rays a point: a point is closed in only when both meet a back face, so one-sided
+// sheets do not shut out the air around them). Particles scatter only in the open part, so
+// their power spreads over it alone: without this, a box half filled by a cabinet shows half
+// its light. Deterministic (points keyed by element), parallel.
+void measureOpenVolume(const RenderScene& scene, Pass1Solution& solution);
+
 // `ray` has a unit direction; `segment` is the part of it in `medium` (SceneMedia::segment).
 MediumMarch marchThroughVolumeElements(const Pass1Solution& solution, const SceneMedia& media, MediumIndex medium,
                                        const Ray& ray, MediumSegment segment);

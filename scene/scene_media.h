@@ -34,6 +34,8 @@ class SceneMedia {
   // Absorbs but never scatters (every sigma_s channel 0): its transmittance is the whole
   // answer, with no free flight to sample.
   bool absorbsOnly(MediumIndex index) const { return absorbsOnly_[index]; }
+  // Some material has an interior medium (a closed mesh bounds it): points must be looked up.
+  bool hasVolumeMedia() const { return anyVolume_; }
 
   // The media `point` is in, found by walking a ray from it through every surface: a
   // boundary left before it was entered along the walk encloses the point. For the camera.
