@@ -72,6 +72,7 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   if (options.glassLight) gather.glassLight = *options.glassLight;
   if (options.rouletteControl) gather.rouletteControlVariate = *options.rouletteControl;
   if (options.shortRayFactor) gather.shortRayFactor = *options.shortRayFactor;
+  if (options.mediumPoints) gather.mediumPoints = *options.mediumPoints;
   if (options.linkStandIn) gather.linkStandInSolidAngle = *options.linkStandIn;
   if (options.causticStandIn) gather.causticStandIn = *options.causticStandIn;
   return request;

@@ -181,6 +181,12 @@ OptionTable<RenderOptions> makeRenderTable() {
        .help = "gather rays shorter than F element sizes continue the path (default {default}; 4 pays in renders "
                "of thousands of samples per pixel)",
        .set = assign(&R::shortRayFactor)},
+      {.names = {"--medium-points"}, .kind = ValueKind::Whole, .valueName = "N",
+       .whole = {1, Pass2Settings::kMaxMediumPoints}, .defaultShown = std::to_string(gather.mediumPoints),
+       .methods = kGatherMethods,
+       .help = "gathering points on each camera-ray segment through a scattering medium, each with next-event "
+               "estimation and a gather ray (default {default})",
+       .set = assign(&R::mediumPoints)},
       onOffOption("--adaptive-mixture", gather.adaptiveShare, kGatherMethods, &R::adaptiveShare,
                   "each gathering point's BSDF share learned from a few gather samples before the render "
                   "instead of --alpha (default {default}, see pass2_gather/mixture_learning.h)"),

@@ -47,6 +47,7 @@ struct RenderOptions {
   bool smoothShading = true;        // firstpass and final's gather reads: --shading smooth|flat
   int previewEvery = 0;             // firstpass: write the image every K pass-1 iterations
   std::optional<float> alpha;           // final/guided: BSDF share of the gather mixture
+  std::optional<int> mediumPoints;     // gathering points per camera segment in a scattering medium
   std::optional<float> shortRayFactor;  // final: gather rays shorter than this many element sizes continue
   std::optional<float> linkStandIn;     // final: solid angle (sr) below which link sources stand in
   std::optional<bool> causticStandIn;   // final: caustic links stand in at the first gathering point

@@ -20,6 +20,9 @@ void validate(const Pass2Settings& s) {
                      ", 1]: without BSDF sampling light that pass 1 missed would be lost");
   if (!(s.shortRayFactor >= 0.0f) || !std::isfinite(s.shortRayFactor))
     throw InputError("pass 2: the short-ray factor must be a non-negative number");
+  if (s.mediumPoints < 1 || s.mediumPoints > Pass2Settings::kMaxMediumPoints)
+    throw InputError("pass 2: the gathering points per medium segment must be 1 to " +
+                     std::to_string(Pass2Settings::kMaxMediumPoints));
   if (!(s.causticStandInMaxShare >= 0.0f))
     throw InputError("pass 2: the caustic stand-in's share of the irradiance must be a non-negative number");
   if (!(s.linkStandInSolidAngle >= 0.0f) || !(s.linkStandInSolidAngle <= 4.0f * kPi))
@@ -77,6 +80,7 @@ Pass2RenderResult renderFinalGather(const RenderScene& scene, const GatherMixtur
        {"causticStandIn", settings.causticStandIn ? "1" : "0"},
        {"rouletteControlVariate", settings.rouletteControlVariate ? "1" : "0"},
        {"shortRayFactor", std::to_string(settings.shortRayFactor)},
+       {"mediumPoints", std::to_string(settings.mediumPoints)},
        {"linkStandInSolidAngle", std::to_string(settings.linkStandInSolidAngle)},
        {"smoothGather", settings.smoothGather && mixture.cornerValues() ? "1" : "0"}}};
   const FilmLayout layout{{"direct", "indirect", "firstpass", "albedo"}, 2, {}};

@@ -6,6 +6,7 @@
 #include "materials/bsdf.h"
 #include "core/sampling.h"
 #include "core/pixel_sampler.h"
+#include "pass1_solution/volume_march.h"
 
 namespace twopass {
 
@@ -13,7 +14,9 @@ GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights,
                            const PinholeCamera& camera, const Pass2Settings& settings)
     : scene_(scene), lights_(lights), mixture_(mixture), solution_(mixture.solution()), camera_(camera),
       settings_(settings), mirrorLight_(scene, lights, mixture), glassLight_(scene, lights),
-      glassLightOn_(settings.glassLight && glassLight_.enabled()),
+      media_(scene), cameraMedia_(media_.stackAt(camera.position())),
+      glassLightOn_(settings.glassLight && glassLight_.enabled() && !media_.any()),
+      mirrorLightOn_(settings.mirrorLight && !media_.any()),
       unshotContinuation_(settings.mode == GatherMode::Final
                               ? float(std::min(1.0, kUnshotGain * solution_.missingLightRatio()))
                               : 0.0f) {}
@@ -79,8 +82,17 @@ bool GatherTracer::sampleGather(const SurfacePoint& point, const Bsdf& bsdf, Vec
   step->next = Ray{scene_.spawnRayOrigin(point, direction), direction};
   ++*rays;
   const std::optional<Hit> hit = scene_.intersect(step->next);
-  if (!hit) return false;  // no environment light
-  step->hit = *hit;
+  step->hit = hit;
+  if (!hit) {
+    // No environment light; but the media a ray leaves the scene through still scatter light
+    // into it, which link samples (aimed at surfaces) do not reach.
+    if (!media_.any() || linkSample) return false;
+    step->target = {};
+    step->pdf = gatherPdf(sources, bsdf.pdf(wo, direction), ElementId{}, 0.0f, 0.0f);
+    if (!(step->pdf > 0.0f) || !std::isfinite(step->pdf)) return false;
+    step->weight = f / step->pdf;
+    return true;
+  }
   // The first hit as the link pdf sees it: a diffuse leaf, or a mirror / glass patch root.
   // Found before the surface point is filled in, so that the fetch of its record (a cache
   // miss, read by the pdf below and by the next vertex) overlaps that work.
@@ -173,23 +185,42 @@ Rgb GatherTracer::unshotLight(const SurfacePoint& start, Vec3 startWo, Rgb throu
   return light;
 }
 
-GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
+template <bool kMedia>
+GatherSample GatherTracer::traceWith(int x, int y, uint32_t sampleIndex) const {
   const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
   PixelSampler sampler(settings_.seed, pixel, sampleIndex);
   const Vec2 film = sampler.next2D();
-  Ray ray = camera_.generateRay(float(x) + film.x, float(y) + film.y);
-
   GatherSample out;
+  std::array<PathStart, kMedia ? kMaxPendingPaths : 0> pending;
+  TraceContext context(out, sampler, pending.data());
+  PathStart camera;
+  camera.ray = camera_.generateRay(float(x) + film.x, float(y) + film.y);
+  if constexpr (kMedia) camera.media = cameraMedia_;
+  tracePath<kMedia>(camera, context);
+  // The gather paths of the camera path's points in media, and theirs in turn.
+  while (context.pendingCount > 0) {
+    const PathStart next = context.pending[--context.pendingCount];
+    tracePath<kMedia>(next, context);
+  }
+  return out;
+}
+
+template <bool kMedia>
+void GatherTracer::tracePath(const PathStart& start, TraceContext& context) const {
+  GatherSample& out = context.out;
+  PixelSampler& sampler = context.sampler;
+  Ray ray = start.ray;
   ++out.rays;
   std::optional<Hit> hit = scene_.intersect(ray);
-  Rgb throughput(1.0f);
+  Rgb throughput = start.throughput;
   float radianceScale = 1.0f;  // product of the eta^2 factors in throughput, for roulette
-  bool afterSpecular = true;   // the camera is a "specular" vertex: emission counts fully
-  float previousPdf = 0;       // mixture pdf of the last gather direction
-  Vec3 previousPosition;
+  bool afterSpecular = start.afterSpecular;  // the camera is a "specular" vertex: emission counts fully
+  float previousPdf = start.previousPdf;     // mixture pdf of the last gather direction
+  Vec3 previousPosition = start.previousPosition;
   Rgb albedoTint(1.0f);
-  int diffuseVertices = 0;         // gathering points passed so far
+  int diffuseVertices = start.diffuseVertices;  // gathering points passed so far
   float distanceSinceDiffuse = 0;  // along the path since the last gathering point
+  [[maybe_unused]] MediumStack media = start.media;
   auto addLight = [&](Rgb value, bool direct) {
     out.radiance += value;
     (direct ? out.direct : out.indirect) += value;
@@ -198,7 +229,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   GatherSources sources;  // the link mixture of the current gathering point
   LinkStandIns standIns;  // final mode, first gathering point: links standing in for light
   bool reflectedStoodIn = false;
-  float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
+  float& pixelEstimate = context.pixelEstimate;
   std::optional<SurfacePoint> known;  // the hit's surface point when the gather computed it
   ElementId knownTarget;              // and its targetAt (the leaf, on a diffuse surface)
   Vec2 knownSt;                       // the hit's local coordinates in knownTarget
@@ -210,7 +241,86 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
   // direction, and the product of the refraction choices since (0 once anything else happened).
   Vec3 lightOrigin, gatherDirection;
   float glassChoice = 0;
-  for (int depth = 0; hit; ++depth) {
+  for (int depth = start.depth;; ++depth) {
+    if constexpr (kMedia) {
+      // Through the media to the next visible surface (or out of the scene); index-matched
+      // boundaries crossed as if absent. A free flight of guided may end in a collision.
+      bool collided = false;
+      for (int crossing = 0;; ++crossing) {
+        const MediumIndex medium = media.current();
+        const MediumSegment inside = media_.segment(medium, ray, hit ? hit->t : kInfinity);
+        if (!inside.empty()) {
+          const float length = inside.end - inside.begin;  // directions are unit
+          if (media_.absorbsOnly(medium)) {
+            throughput *= media_.model(medium).transmittance(length);
+          } else if (diffuseVertices == 0 && context.pendingCount + settings_.mediumPoints <= kMaxPendingPaths) {
+            PathStart base;
+            base.throughput = throughput;
+            base.depth = depth;
+            base.diffuseVertices = diffuseVertices;
+            base.media = media;
+            addLight(throughput * gatherAlongSegment(ray, inside, medium, base, context), true);
+            throughput *= media_.model(medium).transmittance(length);
+          } else if (settings_.mode == GatherMode::Final) {
+            const MediumMarch march = marchThroughVolumeElements(solution_, media_, medium, ray, inside);
+            addLight(throughput * march.inScattered, false);
+            throughput *= march.transmittance;
+          } else {
+            // One free flight, its distance from a fresh hero channel: one-sample MIS over the
+            // channels per flight (media/medium.h).
+            const float uHero = sampler.nextUnstratified1D(), uFlight = sampler.nextUnstratified1D();
+            const FreeFlight flight =
+                media_.model(medium).sampleFreeFlight(length, uFlight, std::min(2, int(uHero * 3.0f)));
+            throughput *= flight.weight / meanOf(flight.pdfRatio);
+            if (flight.scattered) {
+              const Vec3 x = ray.origin + ray.direction * (inside.begin + flight.distance);
+              const Vec3 wo = -ray.direction;
+              if (depth < settings_.maxDepth) {
+                const Vec2 uChoices = sampler.next2D(), uLightPoint = sampler.next2D();
+                addLight(throughput * mediumNextEvent(x, wo, medium, media, uChoices, uLightPoint, &out.rays),
+                         diffuseVertices == 0);
+              }
+              float pdf = 0;
+              const Vec3 wi = media_.model(medium).samplePhase(wo, sampler.next2D(), &pdf);  // weight 1
+              afterSpecular = false;
+              previousPdf = pdf;
+              previousPosition = x;
+              distanceSinceDiffuse = 0;
+              chain = {};
+              mirrorOnPath = kNoIndex;
+              glassChoice = 0;
+              ++diffuseVertices;
+              ray = Ray{x, wi};
+              ++out.rays;
+              hit = scene_.intersect(ray);
+              known.reset();
+              collided = true;
+              break;
+            }
+          }
+        }
+        if (!hit || crossing == SceneMedia::kMaxCrossings) break;
+        if (!scene_.material(hit->triangle).isIndexMatchedBoundary()) break;
+        const SurfacePoint boundary = scene_.surfacePoint(ray, *hit);
+        throughput *= scene_.baseColor(boundary);
+        media_.cross(media, boundary, ray.direction);
+        distanceSinceDiffuse += hit->t;
+        ray = Ray{scene_.spawnRayOrigin(boundary, ray.direction), ray.direction};
+        ++out.rays;
+        hit = scene_.intersect(ray);
+        known.reset();
+      }
+      if (collided) {
+        if (depth + 1 >= kRouletteStartDepth) {
+          const float survival = throughputSurvival(throughput, radianceScale);
+          if (!(sampler.nextUnstratified1D() < survival)) break;
+          throughput /= survival;
+        }
+        if (depth >= settings_.maxDepth || isBlack(throughput)) break;
+        continue;
+      }
+    }
+    if (!hit) break;  // no environment light
     float expectedContribution = -1;  // >= 0: guided roulette applies at this step
     Rgb rouletteControl(0.0f);        // pass 1's estimate of the light the path would add
     const SurfacePoint point = known ? *known : scene_.surfacePoint(ray, *hit);
@@ -220,7 +330,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     if (depth == 0) {
       out.hitSomething = true;
       out.normal = point.frontFace ? point.shadingNormal : -point.shadingNormal;
-      out.depth = hit->t * length(ray.direction);
+      out.depth = distanceSinceDiffuse;
     }
 
     if (material.isEmissive()) {
@@ -307,7 +417,14 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
             // ray is blocked and by what; elsewhere the cheaper any-hit query.
             const bool throughGlass = glassLightOn_ && !light.isDelta;
             const std::optional<Hit> blocker = throughGlass ? scene_.intersect(shadow) : std::nullopt;
-            const bool blocked = throughGlass ? blocker.has_value() : scene_.occluded(shadow);
+            Rgb visible(1.0f);
+            bool blocked;
+            if constexpr (kMedia) {
+              visible = media_.transmittance(shadow, media, out.rays);
+              blocked = isBlack(visible);
+            } else {
+              blocked = throughGlass ? blocker.has_value() : scene_.occluded(shadow);
+            }
             // k refractions put the emitter at depth + k + 1, which the gather reaches only
             // within maxDepth.
             const int interfacesLeft = settings_.maxDepth - depth - 1;
@@ -334,7 +451,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
                                                    std::fabs(dot(light.direction, n)));
                 weight = powerHeuristic(light.pdf, mixturePdf);
               }
-              addLight(throughput * f * light.radiance * (weight / light.pdf), diffuseVertices == 0);
+              addLight(throughput * f * visible * light.radiance * (weight / light.pdf), diffuseVertices == 0);
             }
           }
         }
@@ -342,7 +459,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
 
       mirrors.count = 0;
       // Its paths end at depth + 2 (mirror, emitter), where the gather must be able to go too.
-      if (settings_.mirrorLight && lights_.lightCount() > 0 && depth + 2 <= settings_.maxDepth) {
+      if (mirrorLightOn_ && lights_.lightCount() > 0 && depth + 2 <= settings_.maxDepth) {
         mirrorLight_.choicesAt(sources, settings_.mirrorLightFullShare, mirrors);
         if (mirrors.count > 0)
           addLight(throughput * lightThroughMirror(bsdf, wo, origin, sources, mirrors, sampler, &out.rays),
@@ -353,7 +470,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       GatherStep step;
       if (!sampleGather(point, bsdf, wo, sources, uChoices.y, uSourceChoice, uDirection, &step, &out.rays)) break;
       const Ray& next = step.next;
-      const Hit& nextHit = step.hit;
+      const std::optional<Hit>& nextHit = step.hit;
       const SurfacePoint& nextPoint = step.point;
       const ElementId nextLeaf = step.target;
       reflectedStoodIn = standInsHere && mixture_.inStandIn(standIns, nextLeaf);
@@ -363,7 +480,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       // in final mode after short rays (a long one just reads the element: nothing to save).
       if (onDiffusePatch(nextLeaf) &&
           (settings_.mode == GatherMode::Guided ||
-           isShortRay(nextLeaf, nextHit.t))) {
+           isShortRay(nextLeaf, nextHit->t))) {
         expectedContribution = luminance(throughput * mixture_.radiosityOf(nextLeaf)) * kInvPi;
         if (settings_.rouletteControlVariate)
           rouletteControl = throughput * mixture_.reflectedRadiosityOf(nextLeaf) * kInvPi;  // flat: see settings
@@ -380,7 +497,7 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       ++diffuseVertices;
       ray = next;
       hit = nextHit;
-      known = nextPoint;
+      if (hit) known = nextPoint;
       knownTarget = nextLeaf;
       knownSt = step.targetSt;
     } else {
@@ -394,6 +511,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
       throughput *= s->weight;
       radianceScale *= s->radianceScale;
       if (diffuseVertices == 0) albedoTint *= s->weight / s->radianceScale;
+      if constexpr (kMedia) {
+        if (s->transmitted) media_.cross(media, point, s->direction);
+      }
       afterSpecular = true;
       ray = Ray{scene_.spawnRayOrigin(point, s->direction), s->direction};
       ++out.rays;
@@ -428,7 +548,9 @@ GatherSample GatherTracer::trace(int x, int y, uint32_t sampleIndex) const {
     }
     if (isBlack(throughput)) break;
   }
-  return out;
 }
+
+template GatherSample GatherTracer::traceWith<false>(int, int, uint32_t) const;
+template GatherSample GatherTracer::traceWith<true>(int, int, uint32_t) const;
 
 }  // namespace twopass

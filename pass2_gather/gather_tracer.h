@@ -12,12 +12,25 @@
 // the chain. Guided mode reads the first pass only in its roulette (which paths go on, and as
 // the control variate of the light roulette ends, Pass2Settings::rouletteControlVariate):
 // an unbiased path tracer.
+//
+// Through participating media (issue 24; gather_tracer_media.cpp): each segment of the camera
+// path in a scattering medium, before the first gathering point, gets Pass2Settings::
+// mediumPoints gathering points at stratified distances, each with next-event estimation (its
+// single scattering) and one gather ray along a phase-function direction, traced after the
+// camera path as a path of its own; the camera path goes on to the surface behind, attenuated
+// by the segment's exact transmittance. Further segments: final reads pass 1 along them (the
+// volume elements' in-scattered light, pass1_solution/volume_march.h, and the transmittance
+// to what the ray reaches); guided samples free flights (unbiased) and makes a vertex of a
+// collision. Shadow rays carry the transmittance of the media they cross.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 
 #include "core/math.h"
 #include "materials/bsdf.h"
+#include "media/medium_stack.h"
 #include "pass2_gather/gather_mixture.h"
 #include "pass2_gather/glass_light.h"
 #include "pass2_gather/mirror_light.h"
@@ -25,6 +38,7 @@
 #include "scene/camera_rays.h"
 #include "scene/light_sampler.h"
 #include "scene/render_scene.h"
+#include "scene/scene_media.h"
 
 namespace twopass {
 
@@ -65,7 +79,9 @@ class GatherTracer {
                const PinholeCamera& camera, const Pass2Settings& settings);
 
   // Sample `sampleIndex` of pixel (x, y); random numbers keyed by (seed, pixel, sample).
-  GatherSample trace(int x, int y, uint32_t sampleIndex) const;
+  GatherSample trace(int x, int y, uint32_t sampleIndex) const {
+    return media_.any() ? traceWith<true>(x, y, sampleIndex) : traceWith<false>(x, y, sampleIndex);
+  }
 
   // The solid-angle pdf with which a gather at a diffuse point samples `direction`, given
   // the first hit of the ray (`hitLeaf` on the side facing the point, `distance`, |cos| at
@@ -74,6 +90,46 @@ class GatherTracer {
                   float absCosHit) const;
 
  private:
+  // Where a path begins: the camera, or a gathering point in a medium whose gather ray is
+  // traced after the camera path (its first ray, and the state of the path there).
+  struct PathStart {
+    Ray ray;
+    Rgb throughput{1.0f};
+    float previousPdf = 0;  // the gather direction's pdf (emission reached is MIS-weighted)
+    Vec3 previousPosition;
+    int depth = 0;
+    int diffuseVertices = 0;  // gathering points before the ray
+    bool afterSpecular = true;
+    MediumStack media;
+  };
+  // Most gather paths from points in media that one camera sample waits to trace.
+  static constexpr int kMaxPendingPaths = 32;
+  struct TraceContext {
+    TraceContext(GatherSample& sample, PixelSampler& pixelSampler, PathStart* pendingPaths)
+        : out(sample), sampler(pixelSampler), pending(pendingPaths) {}
+    GatherSample& out;
+    PixelSampler& sampler;
+    float pixelEstimate = 0;  // pass 1's radiance at the first diffuse hit (guided roulette)
+    PathStart* pending;       // kMaxPendingPaths of them in a scene with media, else none
+    int pendingCount = 0;
+  };
+  template <bool kMedia>
+  GatherSample traceWith(int x, int y, uint32_t sampleIndex) const;
+  template <bool kMedia>
+  void tracePath(const PathStart& start, TraceContext& context) const;
+
+  // Media (gather_tracer_media.cpp). The camera path's segment `inside` of `ray` in the
+  // scattering medium `medium`, with the path's state before it in `base`: light scattered
+  // towards the ray's origin at Pass2Settings::mediumPoints gathering points by next-event
+  // estimation (returned, to be multiplied by base.throughput), and their gather paths queued
+  // in `context`.
+  Rgb gatherAlongSegment(const Ray& ray, MediumSegment inside, MediumIndex medium, const PathStart& base,
+                         TraceContext& context) const;
+  // Next-event estimation at `x` in `medium` towards wo: phase x transmittance x L x MIS weight
+  // (against phase sampling) / p_L.
+  Rgb mediumNextEvent(Vec3 x, Vec3 wo, MediumIndex medium, const MediumStack& media, Vec2 uChoices, Vec2 uLightPoint,
+                      uint32_t* rays) const;
+
   // Pass 1's reflected radiance B_r / pi at a gather ray's hit on `target` (local coordinates
   // `leafSt` there, from targetAt): smooth or flat as final reads it; zero off diffuse surfaces
   // (mirror, glass) and outside the hierarchy.
@@ -101,7 +157,7 @@ class GatherTracer {
   // that hit's targetAt and f / pdf with the exact mixture pdf.
   struct GatherStep {
     Ray next;
-    Hit hit;
+    std::optional<Hit> hit;  // none only where media may still scatter light into the ray
     SurfacePoint point;
     ElementId target;
     Vec2 targetSt;  // the hit's local coordinates in target (a diffuse leaf)
@@ -127,7 +183,10 @@ class GatherTracer {
   Pass2Settings settings_;
   MirrorLight mirrorLight_;
   GlassLight glassLight_;
-  bool glassLightOn_;  // the option, and the scene has what the technique needs
+  SceneMedia media_;
+  MediumStack cameraMedia_;  // the media the camera is in
+  bool glassLightOn_;  // the option, and the scene has what the technique needs (and no media)
+  bool mirrorLightOn_;  // the option, and no media
   // Final mode: the probability with which a read of pass 1 adds its unshotLight (weighted by
   // its inverse): kUnshotGain times the share of light pass 1 still misses, at most 1; 0 for
   // a finished pass 1, whose images do not change.

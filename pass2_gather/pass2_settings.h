@@ -38,6 +38,11 @@ struct Pass2Settings : CameraRenderSettings {
   // lands. 2 is better from a few hundred samples per pixel on; 4 pays at thousands.
   // Measured: bench/SPEED_ACCURACY.md, "Pass2Settings::shortRayFactor".
   float shortRayFactor = 2.0f;
+  // Gathering points on each segment of a camera path in a scattering medium (before the first
+  // diffuse hit), at stratified distances: each adds its single scattering by next-event
+  // estimation and one gather ray. Measured: bench/MEDIA.md, "Gathering points in media".
+  int mediumPoints = 2;
+  static constexpr int kMaxMediumPoints = 16;
   // Final mode: at the first gathering point, link sources that look smaller than this
   // solid angle (sr) stand in for their light with pass 1's link irradiance, and gather rays
   // that hit them get zero weight (0 = off). See gather_mixture.h for which sources qualify.

@@ -160,8 +160,8 @@ FrameResult renderGuidedFrame(MethodContext& c) { return renderGatherFrame(c, Ga
 
 constexpr std::array<RenderMethod, 4> kMethods{{
     {"final", "pass 1 + final gather",
-     kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame},
-    {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame},
+     kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame, true},
+    {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame, true},
     {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame,
      true},
     {"path", "the reference path tracer", kCommonOptions, renderPathFrame, true},

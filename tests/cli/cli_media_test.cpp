@@ -89,16 +89,17 @@ TEST(CliRenderMedia, ThePathTracerWritesTheVolumeLayer) {
     EXPECT_NE(std::find(channels.begin(), channels.end(), channel), channels.end()) << channel;
 }
 
-TEST(CliRenderMedia, OtherMethodsSayTheyIgnoreMedia) {
+// Every method renders media now (issue 24, pass 2): final and guided say nothing about vacuum.
+TEST(CliRenderMedia, GatherMethodsRenderMediaWithoutWarning) {
   const auto dir = freshTestDir("render-media-final");
   writeFogBox(dir, false, true);
-  const CommandResult r =
-      runTwopass("render fog.gltf --method final --particles 2000 --spp 1 --resolution 16x12 -o fog.exr --quiet", dir);
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("--method final does not render participating media yet: every medium acts as vacuum "
-                       "(--method firstpass, path renders them)"),
-            std::string::npos)
-      << r.err;
+  for (const char* method : {"final", "guided"}) {
+    const CommandResult r = runTwopass(std::string("render fog.gltf --method ") + method +
+                                           " --particles 2000 --spp 1 --resolution 16x12 -o fog.exr --quiet",
+                                       dir);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err.find("participating media"), std::string::npos) << method << ": " << r.err;
+  }
 }
 
 // Pass 1 computes media (issue 24): no warning, and the solution lists its volume elements.
