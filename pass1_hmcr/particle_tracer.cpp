@@ -79,9 +79,18 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
   if (source.id.kind() == ElementKind::Volume) {
     const uint32_t element = source.id.index();
     ray.origin = volumeSourcePoint(ctx, element, rng, media, record.rays);
-    // Isotropic re-emission: exact for g = 0; an element keeps no incoming direction, so a
-    // Henyey-Greenstein medium's anisotropy is lost after its first scattering (bench/MEDIA.md).
-    ray.direction = sampleUniformSphere(rng.next2D());
+    // Re-emission by the phase function about the mean direction m of the light the element
+    // received, with asymmetry g |m|: the first moment of the scattered light exactly
+    // (isotropic for g = 0, or where the light came from every side; bench/MEDIA.md).
+    const Vec3 flow = ctx.volumeFlow ? (*ctx.volumeFlow)[element] : Vec3(0.0f);
+    const float flowLength = length(flow);
+    const float g = ctx.media->medium(ctx.volumes->elements()[element].medium).g * std::min(flowLength, 1.0f);
+    if (flowLength > 1e-6f && g != 0.0f) {
+      float pdf = 0;
+      ray.direction = sampleHenyeyGreenstein(-(flow / flowLength), g, rng.next2D(), &pdf);
+    } else {
+      ray.direction = sampleUniformSphere(rng.next2D());
+    }
     power = source.radiosity * (particleShare / std::max(sumComponents(source.radiosity), 1e-30f));
     // The oracle sees the whole medium's unshot light (its root), as a surface source's chain
     // reaches up to its clusters: one small element's power alone would put every deposit at
@@ -169,6 +178,7 @@ ParticleRecord traceParticle(const IterationContext& ctx, uint64_t particle) {
         atCollision.distance += pathLength;
         record.volumeRoot = ctx.volumes->rootOf(flight.medium);
         record.point = flight.point;
+        record.direction = ray.direction;
         record.power = power;
         record.depth = uint8_t(volumeReceiverDepth(ctx, model, atCollision, initialLuminance));
         record.source = (record.flags & kLinkSpecular) && lastSpecularPatch != kNoIndex

@@ -45,6 +45,7 @@ struct ParticleRecord {
   // kNoIndex), the collision point and, in `depth`, the octree depth the oracle chose.
   uint32_t volumeRoot = kNoIndex;
   Vec3 point;
+  Vec3 direction;  // a volume deposit's direction of travel (for the element's re-emission)
   uint32_t rays = 0;        // rays traced: path segments plus penumbra shadow rays
 };
 
@@ -81,6 +82,9 @@ struct IterationContext {
   const std::vector<MediumStack>* patchStacks = nullptr;
   const std::vector<Vec3>* volumeAnchors = nullptr;
   const std::vector<Rgb>* volumeUnshot = nullptr;  // per volume element (interior: sums)
+  // Per volume element, the mean direction of travel of the light it received (power-weighted,
+  // length <= 1): its re-emission follows the phase function about it (VolumeState::flowOf).
+  const std::vector<Vec3>* volumeFlow = nullptr;
   float minVolumeFraction = 0;  // no volume element smaller than this share of its root
 };
 

@@ -18,6 +18,9 @@ void VolumeState::setUp(Pass1Solution& solution, const LightSampler& lights) {
   received_.clear();
   unshot_.clear();
   anchors_.clear();
+  directionSum_.clear();
+  luminanceSum_.clear();
+  flow_.clear();
   solution.volumePower.clear();
   grow(solution);
   // Per light, the media at its position (a directional light's particles start outside the
@@ -63,6 +66,7 @@ void VolumeState::describe(IterationContext& context, const Pass1Solution& solut
   context.patchStacks = patchStacks_.empty() ? nullptr : &patchStacks_;
   context.volumeAnchors = &anchors_;
   context.volumeUnshot = &unshot_;
+  context.volumeFlow = &flow_;
   // The surfaces' minimum area fraction, as a fraction of a volume: the same edge ratio.
   context.minVolumeFraction = std::pow(minAreaFraction, 1.5f);
 }
@@ -71,6 +75,12 @@ void VolumeState::grow(Pass1Solution& solution) {
   const size_t n = solution.volumes.size();
   received_.resize(n);
   anchors_.resize(n, Vec3(NAN));
+  // A new child inherits its parent's direction of incoming light.
+  while (directionSum_.size() < n) {
+    const uint32_t parent = solution.volumes.elements()[directionSum_.size()].parent;
+    directionSum_.push_back(parent == kNoIndex ? Vec3(0.0f) : directionSum_[parent] * 0.125f);
+    luminanceSum_.push_back(parent == kNoIndex ? 0.0f : luminanceSum_[parent] * 0.125f);
+  }
   // A new child starts with an eighth of its parent's values (push-pull replaces them).
   std::vector<Rgb>& power = solution.volumePower;
   while (unshot_.size() < n) {
@@ -100,6 +110,9 @@ void VolumeState::applyRecords(Pass1Solution& solution, const std::vector<Partic
     const uint32_t e = volumes.leafContaining(r.volumeRoot, r.point);
     received_[e].add(r.power);
     if (std::isnan(anchors_[e].x)) anchors_[e] = r.point;
+    const float weight = luminance(r.power);
+    directionSum_[e] += r.direction * weight;
+    luminanceSum_[e] += weight;
     deposits.push_back({ElementId::make(ElementKind::Volume, e), r.source, r.power, uint8_t(r.flags | kLinkMedium)});
   }
 }
@@ -144,8 +157,11 @@ double VolumeState::pushPull(Pass1Solution& solution, bool regular, float keep, 
 }
 
 void VolumeState::appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources,
-                                double& total) const {
+                                double& total) {
   const auto& elements = solution.volumes.elements();
+  flow_.resize(elements.size());
+  for (uint32_t e = 0; e < elements.size(); ++e)
+    flow_[e] = luminanceSum_[e] > 0.0f ? directionSum_[e] / luminanceSum_[e] : Vec3(0.0f);
   for (uint32_t e = 0; e < elements.size(); ++e) {
     if (!elements[e].isLeaf()) continue;
     const float weight = sumComponents(unshot_[e]);

@@ -44,7 +44,7 @@ class VolumeState {
   double pushPull(Pass1Solution& solution, bool regular, float keep, float fresh);
 
   // Appends the leaves with unshot power, in element order, weighted by it.
-  void appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources, double& total) const;
+  void appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources, double& total);
   // Entering the regular phase: from now on the elements shoot their whole scattered power.
   void beginRegular(const Pass1Solution& solution) { unshot_ = solution.volumePower; }
 
@@ -63,6 +63,11 @@ class VolumeState {
   std::vector<Rgb64> received_;
   std::vector<Rgb> unshot_;
   std::vector<Vec3> anchors_;  // first deposit, NaN until one
+  // Per element: the sum of luminance x direction of travel of every deposit, and of the
+  // luminance; flow_ the ratio (the mean direction, length <= 1) for the particle tracer.
+  std::vector<Vec3> directionSum_;
+  std::vector<float> luminanceSum_;
+  std::vector<Vec3> flow_;
 };
 
 }  // namespace twopass

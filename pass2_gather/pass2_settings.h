@@ -41,7 +41,7 @@ struct Pass2Settings : CameraRenderSettings {
   // Gathering points on each segment of a camera path in a scattering medium (before the first
   // diffuse hit), at stratified distances: each adds its single scattering by next-event
   // estimation and one gather ray. Measured: bench/MEDIA.md, "Gathering points in media".
-  int mediumPoints = 2;
+  int mediumPoints = 1;
   static constexpr int kMaxMediumPoints = 16;
   // Final mode: at the first gathering point, link sources that look smaller than this
   // solid angle (sr) stand in for their light with pass 1's link irradiance, and gather rays

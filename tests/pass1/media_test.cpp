@@ -53,6 +53,40 @@ SceneDescription hazyFloor(Rgb hazeA, Rgb hazeS) {
   return d;
 }
 
+// Sunlight straight down through a thin scattering slab (optical depth 0.02, no absorption)
+// onto a black floor: the floor takes the unscattered light, e^-0.1, and the scattered light's
+// forward share F(g) = (1 + g) / 2g - (1 - g^2) / (2g sqrt(1 + g^2)) (Henyey-Greenstein, single
+// scattering; light scattered to grazing angles scatters again, a little). A volume element re-emits by the phase
+// function about the mean direction of what it received: isotropic re-emission gives F = 1/2
+// whatever g (0.9901 instead of 0.9990 at g = 0.8).
+TEST(Pass1Media, ForwardScatteringCarriesLightOnThroughASlab) {
+  // The floor's share of the emitted power; the sun's particles cover more than the floor, so
+  // the slab's effect is the ratio to the same scene with a clear slab.
+  auto floorShare = [](float sigmaS, float g) {
+    SceneDescription d;
+    addQuad(d, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, addMaterial(d, pass1test::diffuse(Rgb(0.0f))),
+            "floor");
+    addBox(d, {-10, 1, -10}, {10, 1.1f, 10}, addMediumMaterial(d, homogeneous("slab", Rgb(0.0f), Rgb(sigmaS), g)),
+           false, "slab");
+    PunctualLight sun;
+    sun.kind = PunctualKind::Directional;
+    sun.direction = {0, -1, 0};
+    sun.intensity = Rgb(1.0f);
+    d.lights.push_back(sun);
+    const RenderScene scene(std::move(d));
+    const Pass1Statistics st = solvePass1(scene, budget(200'000)).statistics;
+    return (st.absorbedPower - st.absorbedInMediaPower) / st.emittedPower;
+  };
+  const double clear = floorShare(0.0f, 0.0f);
+  for (const float g : {0.0f, 0.8f}) {
+    const double forward = g == 0.0f ? 0.5 : (1 + g) / (2 * g) - (1 - g * g) / (2 * g * std::sqrt(1 + g * g));
+    const double expected = std::exp(-0.02) + (1 - std::exp(-0.02)) * forward;
+    const double measured = floorShare(0.2f, g) / clear;
+    std::printf("g %.1f: floor share %.4f of the clear slab's, single scattering %.4f\n", g, measured, expected);
+    EXPECT_NEAR(measured, expected, 0.002) << "g " << g;
+  }
+}
+
 TEST(Pass1Media, EnergyIsBookedExactly) {
   struct Case {
     const char* name;
