@@ -519,6 +519,7 @@ void Solver::run(const ProgressCallback& progress, const CancelToken* cancel,
   h.setLeakGuards(clusterReceivers_->decided(), clusterReceivers_->rays());
   stats.rays += clusterReceivers_->rays();
   sol_.prepareQueries();
+  if (volumes_.any()) volumes_.storeFlow(sol_);
   measureOpenVolume(scene_, sol_);
   phaseTime(&Pass1PhaseSeconds::finish);
   stats.seconds = elapsed();

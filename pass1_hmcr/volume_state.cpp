@@ -156,6 +156,13 @@ double VolumeState::pushPull(Pass1Solution& solution, bool regular, float keep, 
   return scattered;
 }
 
+void VolumeState::storeFlow(Pass1Solution& solution) const {
+  solution.volumeFlow.resize(solution.volumes.size());
+  for (size_t e = 0; e < solution.volumeFlow.size(); ++e)
+    solution.volumeFlow[e] = e < luminanceSum_.size() && luminanceSum_[e] > 0.0f ? directionSum_[e] / luminanceSum_[e]
+                                                                                 : Vec3(0.0f);
+}
+
 void VolumeState::appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources,
                                 double& total) {
   const auto& elements = solution.volumes.elements();

@@ -49,6 +49,8 @@ class VolumeState {
   void beginRegular(const Pass1Solution& solution) { unshot_ = solution.volumePower; }
 
   const std::vector<Vec3>& anchors() const { return anchors_; }
+  // The mean direction of the light each element received, into solution.volumeFlow.
+  void storeFlow(Pass1Solution& solution) const;
   const std::vector<Rgb>& unshot() const { return unshot_; }
 
  private:

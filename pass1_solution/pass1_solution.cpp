@@ -157,6 +157,19 @@ Rgb Pass1Solution::inScatteredRadiance(uint32_t volumeElement) const {
   return volume > 0 ? volumePower[volumeElement] * (0.25f * kInvPi / volume) : Rgb(0.0f);
 }
 
+Rgb Pass1Solution::inScatteredRadiance(uint32_t volumeElement, Vec3 towards) const {
+  const Rgb isotropic = inScatteredRadiance(volumeElement);
+  if (volumeElement >= volumeFlow.size()) return isotropic;
+  const Vec3 flow = volumeFlow[volumeElement];
+  const float flowLength = length(flow);
+  const float g = volumes.asymmetryOf(volumes.elements()[volumeElement].medium) * std::min(flowLength, 1.0f);
+  if (!(flowLength > 1e-6f) || g == 0.0f) return isotropic;
+  const float cosine = dot(flow, towards) / flowLength;
+  const float denominator = 1.0f + g * g - 2.0f * g * cosine;
+  // Henyey-Greenstein over 1 / (4 pi): the isotropic value's factor.
+  return isotropic * ((1.0f - g * g) / (denominator * std::sqrt(denominator)));
+}
+
 void Pass1Solution::prepareQueries() {
   const auto& order = hierarchy.clusterPatchOrder();
   clusterAreaPrefix_.assign(order.size() + 1, 0.0);

@@ -117,10 +117,17 @@ class Pass1Solution {
   // solid objects or the space behind walls (measureOpenVolume, volume_march.h): derived from
   // the scene, not saved. Empty: the whole box.
   std::vector<float> volumeOpenShare;
+  // Per volume element, the mean direction of travel of the light scattered in it (power-
+  // weighted, length <= 1; zero where it came from every side): it scatters on about that
+  // direction by the phase function with asymmetry g |flow|, the first moment exactly.
+  std::vector<Vec3> volumeFlow;
   // In-scattered radiance of a volume element: its scattered power over 4 pi times the
   // open part of its volume, W/(m^3 sr) (sigma_s / (4 pi) x fluence; exact for g = 0, the
   // isotropic average otherwise).
   Rgb inScatteredRadiance(uint32_t volumeElement) const;
+  // ... and the part of it that travels in direction `towards` (unit): 4 pi times the phase
+  // function about the element's flow, W/(m^3 sr).
+  Rgb inScatteredRadiance(uint32_t volumeElement, Vec3 towards) const;
 
   // The leaf holding the light leaving `triangle` at barycentrics (b1, b2) on the given
   // side; invalid when the surface is specular (no elements) or that side was never lit.

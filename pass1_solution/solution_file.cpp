@@ -223,12 +223,13 @@ void writePayload(Writer& w, const Pass1Solution& s) {
     const VolumeElement& e = v.elements()[i];
     w.put(e.lower), w.put(e.upper), w.put(e.medium), w.put(e.parent), w.put(e.firstChild), w.put(e.level);
     w.put(s.volumePower[i]);
+    w.put(i < s.volumeFlow.size() ? s.volumeFlow[i] : Vec3(0.0f));  // version 6
   }
 }
 
 // Bytes per item of each block of the payload (what writePayload puts).
 constexpr size_t kPatchBytes = 4 * 12 + 4 + 3 * 4 + 2 + 3 * 12, kElementBytes = 3 * 8 + 4 + 3 * 4 + 3;
-constexpr size_t kClusterBytes = 6 * 4, kLinkBytes = 4 + 4 + 12 + 4 + 1, kVolumeBytes = 2 * 12 + 3 * 4 + 1 + 12;
+constexpr size_t kClusterBytes = 6 * 4, kLinkBytes = 4 + 4 + 12 + 4 + 1, kVolumeBytes = 2 * 12 + 3 * 4 + 1 + 12 + 12;
 
 }  // namespace
 
@@ -386,12 +387,15 @@ void readVolumes(Reader& r, Pass1Solution& s, const RenderScene& scene) {
   auto& elements = v.mutableElements();
   elements.resize(r.count(kVolumeBytes));
   s.volumePower.resize(elements.size());
+  s.volumeFlow.resize(elements.size());
   for (size_t i = 0; i < elements.size(); ++i) {
     VolumeElement& e = elements[i];
     e.lower = r.vec3(), e.upper = r.vec3();
     e.medium = r.get<uint32_t>(), e.parent = r.get<uint32_t>(), e.firstChild = r.get<uint32_t>();
     e.level = r.get<uint8_t>();
     s.volumePower[i] = r.vec3();
+    s.volumeFlow[i] = r.vec3();
+    if (!(length(s.volumeFlow[i]) <= 1.001f)) r.fail("is corrupt (a volume element's light flow is longer than 1)");
     if (e.medium >= media || (e.parent != kNoIndex && e.parent >= elements.size()) ||
         (e.firstChild != kNoIndex && (e.firstChild <= i || uint64_t(e.firstChild) + 8 > elements.size())))
       r.fail("is corrupt (volume element index out of range)");

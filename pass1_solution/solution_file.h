@@ -26,7 +26,9 @@ class RenderScene;
 //    its incremental phase (pass 2 would miss the light still to come of it).
 // 5: participating media (issue 24): the volume elements with their scattered power, links to
 //    and from them, and the power absorbed in media; a version-4 file knows no media.
-inline constexpr uint32_t kSolutionFileVersion = 5;
+// 6: each volume element's light flow (Pass1Solution::volumeFlow): a version-5 file's media
+//    scatter isotropically, 16% too dim towards a camera facing sunbeams in forward dust.
+inline constexpr uint32_t kSolutionFileVersion = 6;
 
 // Writes atomically (a temporary file renamed into place). Throws SystemError on I/O failure.
 void saveSolution(const Pass1Solution& solution, const std::filesystem::path& file);

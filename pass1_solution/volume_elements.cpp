@@ -7,9 +7,11 @@ void VolumeElements::rebuildMediumTables(const RenderScene& scene) {
   const SceneDescription& d = scene.description();
   albedo_.clear();
   scattering_.clear();
+  asymmetry_.clear();
   for (const HomogeneousMedium& medium : d.media) {
     albedo_.push_back(medium.albedo());
     scattering_.push_back(luminance(medium.sigmaS));
+    asymmetry_.push_back(medium.g);
   }
 }
 

@@ -57,6 +57,8 @@ class VolumeElements {
   float scatteringLuminance(MediumIndex medium) const {
     return medium < scattering_.size() ? scattering_[medium] : 0.0f;
   }
+  // Henyey-Greenstein g of a medium.
+  float asymmetryOf(MediumIndex medium) const { return medium < asymmetry_.size() ? asymmetry_[medium] : 0.0f; }
 
   // Creates the eight children of a leaf. Returns the first child's index.
   uint32_t subdivide(uint32_t element);
@@ -81,6 +83,7 @@ class VolumeElements {
   std::vector<uint32_t> roots_;  // per medium
   std::vector<Rgb> albedo_;      // per medium
   std::vector<float> scattering_;
+  std::vector<float> asymmetry_;
 };
 
 }  // namespace twopass

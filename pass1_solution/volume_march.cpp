@@ -83,7 +83,7 @@ MediumMarch marchThroughVolumeElements(const Pass1Solution& solution, const Scen
     const uint32_t leaf = volumes.leafContaining(root, p);
     const float t1 = std::min(segment.end, t + std::max(exitDistance(volumes.elements()[leaf], p, ray.direction), nudge));
     const float length = t1 - t;
-    const Rgb source = solution.inScatteredRadiance(leaf);
+    const Rgb source = solution.inScatteredRadiance(leaf, -ray.direction);
     for (int c = 0; c < 3; ++c) {
       // The integral of T(s) j over the leaf's part of the segment, j constant there.
       const float attenuated = sigmaT[c] > 0.0f ? (1.0f - std::exp(-sigmaT[c] * length)) / sigmaT[c] : length;

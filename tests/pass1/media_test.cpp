@@ -87,6 +87,45 @@ TEST(Pass1Media, ForwardScatteringCarriesLightOnThroughASlab) {
   }
 }
 
+// The same slab at g = 0.8: each volume element's light flow points down the beam, and what it
+// scatters towards a direction averages, over the sphere, to its isotropic in-scattered radiance.
+TEST(Pass1Media, AVolumeElementScattersOnAboutTheFlowOfItsLight) {
+  SceneDescription d;
+  addQuad(d, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, addMaterial(d, pass1test::diffuse(Rgb(0.0f))),
+          "floor");
+  addBox(d, {-10, 1, -10}, {10, 1.1f, 10}, addMediumMaterial(d, homogeneous("slab", Rgb(0.0f), Rgb(0.2f), 0.8f)),
+         false, "slab");
+  PunctualLight sun;
+  sun.kind = PunctualKind::Directional;
+  sun.direction = {0, -1, 0};
+  sun.intensity = Rgb(1.0f);
+  d.lights.push_back(sun);
+  const RenderScene scene(std::move(d));
+  const Pass1Solution s = solvePass1(scene, budget(50'000));
+  ASSERT_EQ(s.volumeFlow.size(), s.volumes.size());
+  int checked = 0;
+  for (uint32_t e = 0; e < s.volumes.size(); ++e) {
+    if (!s.volumes.elements()[e].isLeaf() || isBlack(s.volumePower[e])) continue;
+    const Vec3 flow = s.volumeFlow[e];
+    EXPECT_LT(flow.y, -0.7f) << "element " << e;  // mostly first scatterings, down the beam
+    EXPECT_LE(length(flow), 1.0001f);
+    const Rgb isotropic = s.inScatteredRadiance(e);
+    // Over the sphere it depends only on the cosine mu to the flow: the mean over mu in [-1, 1].
+    const Vec3 axis = flow / length(flow);
+    const Vec3 side = normalize(cross(axis, std::fabs(axis.x) < 0.9f ? Vec3{1, 0, 0} : Vec3{0, 0, 1}));
+    double mean = 0;
+    constexpr int kSteps = 20000;
+    for (int k = 0; k < kSteps; ++k) {
+      const float mu = -1.0f + 2.0f * (float(k) + 0.5f) / kSteps;
+      mean += s.inScatteredRadiance(e, axis * mu + side * std::sqrt(1.0f - mu * mu)).x / kSteps;
+    }
+    EXPECT_NEAR(mean / isotropic.x, 1.0, 0.005) << "element " << e;
+    EXPECT_GT(s.inScatteredRadiance(e, {0, -1, 0}).x, 20.0f * s.inScatteredRadiance(e, {0, 1, 0}).x);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(Pass1Media, EnergyIsBookedExactly) {
   struct Case {
     const char* name;

@@ -184,6 +184,8 @@ TEST(Pass1SolutionFileMedia, VolumeElementsAndTheirLinksRoundTrip) {
         << i;
   }
   EXPECT_EQ(0, std::memcmp(loaded.volumePower.data(), s.volumePower.data(), s.volumePower.size() * sizeof(Rgb)));
+  ASSERT_EQ(loaded.volumeFlow.size(), s.volumeFlow.size());
+  EXPECT_EQ(0, std::memcmp(loaded.volumeFlow.data(), s.volumeFlow.data(), s.volumeFlow.size() * sizeof(Vec3)));
   EXPECT_EQ(loaded.statistics.absorbedInMediaPower, s.statistics.absorbedInMediaPower);
   EXPECT_EQ(hashSolution(loaded), hashSolution(s));
   EXPECT_EQ(loaded.volumes.albedoOf(0), s.volumes.albedoOf(0));
@@ -191,11 +193,11 @@ TEST(Pass1SolutionFileMedia, VolumeElementsAndTheirLinksRoundTrip) {
   EXPECT_EQ(summary.volumeElements, s.volumes.size());
   EXPECT_EQ(summary.statistics.absorbedInMediaPower, s.statistics.absorbedInMediaPower);
 
-  // The last volume element's firstChild (4 bytes before its level and power) pointing past the end.
+  // The last volume element's firstChild (4 bytes before its level, power and flow) pointing past the end.
   std::vector<char> bytes = readBytes(file);
   std::vector<unsigned char> payload(bytes.begin() + 32, bytes.end());
   const uint32_t outside = uint32_t(s.volumes.size());
-  std::memcpy(payload.data() + payload.size() - 12 - 1 - 4, &outside, 4);
+  std::memcpy(payload.data() + payload.size() - 12 - 12 - 1 - 4, &outside, 4);
   const std::vector<unsigned char> bad = solutionFileAround(payload.data(), payload.size());
   try {
     readSolution(bad, "bad.tp1", scene);
