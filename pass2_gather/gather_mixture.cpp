@@ -40,7 +40,7 @@ bool GatherMixture::isSpecularSource(ElementId source) const {
          !solution_->hierarchy.patches()[solution_->hierarchy.elements()[source.index()].patch].diffuse;
 }
 
-float GatherMixture::linkWeight(const Link& link, ElementId receiver) const {
+float GatherMixture::linkSourceShare(const Link& link) const {
   if (!link.source.valid()) return 0.0f;
   const ElementKind kind = link.source.kind();
   if (kind != ElementKind::Surface && kind != ElementKind::Cluster) return 0.0f;
@@ -50,9 +50,14 @@ float GatherMixture::linkWeight(const Link& link, ElementId receiver) const {
   if (specular != isSpecularSource(link.source)) return 0.0f;
   if (!specular && !(reflectedPower(link.source) > 0)) return 0.0f;  // nothing to aim at
   if (!(solution_->sourceArea(link.source) > 0)) return 0.0f;
+  return specular ? 1.0f : reflectedShare(link.source);
+}
+
+float GatherMixture::linkWeight(const Link& link, ElementId receiver) const {
+  const float share = linkSourceShare(link);
+  if (!(share > 0)) return 0.0f;
   const float receiverArea = solution_->sourceArea(receiver);
   if (!(receiverArea > 0)) return 0.0f;
-  const float share = specular ? 1.0f : reflectedShare(link.source);
   const float w = luminance(link.power) * share / receiverArea;
   return w > 0 && std::isfinite(w) ? w : 0.0f;
 }

@@ -45,11 +45,13 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/math.h"
 #include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/mixture_learning.h"
+#include "pass2_gather/volume_mixture.h"
 
 namespace twopass {
 
@@ -206,6 +208,39 @@ class GatherMixture {
   // The weight a link gets before normalization (0: left out): luminance of its power
   // times the reflected share of its source, over the receiver's area.
   float linkWeight(const Link& link, ElementId receiver) const;
+  // That share alone, whatever the receiver (0: the source is no gather source): 1 for a
+  // mirror / glass link, the reflected share of a surface or cluster source, 0 otherwise.
+  float linkSourceShare(const Link& link) const;
+  // A mirror or glass patch as a link source (its points are drawn uniformly).
+  bool isSpecularSource(ElementId source) const;
+  // The "S contains z" test's numbers: a source's leaf interval [first, second) and a leaf's own.
+  std::pair<uint32_t, uint32_t> leafRangeOf(ElementId source) const {
+    const Region r = regionOf(source);
+    return {r.begin, r.end};
+  }
+  uint32_t leafNumberOf(ElementId leaf) const { return recordOf(leaf).leafNumber; }
+
+  // Points in media (volume_mixture.h): the chain of a volume leaf, directions of the mixture
+  // of phase function and links there, and their exact pdf. Empty without volume elements.
+  const VolumeMixture& volumeMixture() const { return volumes_; }
+  ElementId volumeLeafAt(MediumIndex medium, Vec3 point) const { return volumes_.leafAt(medium, point); }
+  void volumeSourcesAt(ElementId volumeLeaf, VolumeSources& out) const { volumes_.sourcesAt(volumeLeaf, out); }
+  // The phase function's share at such a point: 1 without links, else Pass2Settings::mediumPhaseShare.
+  static float phaseShare(const VolumeSources& sources, float mediumPhaseShare) {
+    return VolumeMixture::phaseShare(sources, mediumPhaseShare);
+  }
+  bool sampleVolumeDirection(const VolumeSources& sources, const Medium& medium, Vec3 x, Vec3 wo, float share,
+                             float uTechnique, float uChoice, Vec2 uDirection, MediumDirectionSample* out) const {
+    return volumes_.sampleDirection(*this, sources, medium, x, wo, share, uTechnique, uChoice, uDirection, out);
+  }
+  float volumeLinkPdf(const VolumeSources& sources, Vec3 x, Vec3 direction, ElementId hitTarget, float hitDistance,
+                      float absCosHit) const {
+    return volumes_.linkPdf(*this, sources, x, direction, hitTarget, hitDistance, absCosHit);
+  }
+  float volumeDirectionPdf(const VolumeSources& sources, const Medium& medium, Vec3 x, Vec3 wo, Vec3 wi, float share,
+                           ElementId hitTarget, float hitDistance, float absCosHit) const {
+    return volumes_.directionPdf(*this, sources, medium, x, wo, wi, share, hitTarget, hitDistance, absCosHit);
+  }
   // The irradiance (W/m^2, RGB) a usable link delivers: its power times the reflected share
   // (1 for specular links) over the receiver's area.
   Rgb linkIrradiance(const Link& link, ElementId receiver) const;
@@ -305,7 +340,6 @@ class GatherMixture {
   }
   Region regionOf(ElementId id) const;
   float reflectedShare(ElementId source) const;
-  bool isSpecularSource(ElementId source) const;
   void numberLeaves();
   void sumPowers();
   void buildEntries();
@@ -340,6 +374,7 @@ class GatherMixture {
   // entries); empty when there are none.
   std::vector<Rgb> causticAtFirst_;
   CornerValues corners_;
+  VolumeMixture volumes_;  // built last: it reads the surface tables
 };
 
 }  // namespace twopass

@@ -19,6 +19,7 @@ GatherMixture::GatherMixture(const Pass1Solution& solution) : solution_(&solutio
   buildRecords();
   sumPowers();
   buildEntries();
+  if (!solution.volumes.empty()) volumes_ = VolumeMixture(solution, *this);
 }
 
 void GatherMixture::buildRecords() {
@@ -296,7 +297,8 @@ size_t GatherMixture::bytesUsed() const {
          clusterReceivers_.capacity() * sizeof(ReceiverRecord) +
          elementRecords_.capacity() * sizeof(ElementRecord) + bounds_.capacity() * sizeof(EntryBounds) +
          choices_.capacity() * sizeof(EntryChoice) + specular_.capacity() * sizeof(SpecularEntry) +
-         clusterPowerPrefix_.capacity() * sizeof(double) + causticAtFirst_.capacity() * sizeof(Rgb);
+         clusterPowerPrefix_.capacity() * sizeof(double) + causticAtFirst_.capacity() * sizeof(Rgb) +
+         volumes_.bytesUsed();
 }
 
 }  // namespace twopass
