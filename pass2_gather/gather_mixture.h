@@ -223,11 +223,13 @@ class GatherMixture {
   // Points in media (volume_mixture.h): the chain of a volume leaf, directions of the mixture
   // of phase function and links there, and their exact pdf. Empty without volume elements.
   const VolumeMixture& volumeMixture() const { return volumes_; }
+  VolumeMixture& mutableVolumeMixture() { return volumes_; }  // for volume_learning.h
   ElementId volumeLeafAt(MediumIndex medium, Vec3 point) const { return volumes_.leafAt(medium, point); }
   void volumeSourcesAt(ElementId volumeLeaf, VolumeSources& out) const { volumes_.sourcesAt(volumeLeaf, out); }
-  // The phase function's share at such a point: 1 without links, else Pass2Settings::mediumPhaseShare.
-  static float phaseShare(const VolumeSources& sources, float mediumPhaseShare) {
-    return VolumeMixture::phaseShare(sources, mediumPhaseShare);
+  // The phase function's share at such a point: 1 without links, else the learned one
+  // (Pass2Settings::adaptiveMediumShare) or Pass2Settings::mediumPhaseShare.
+  static float phaseShare(const VolumeSources& sources, float mediumPhaseShare, bool adaptive) {
+    return VolumeMixture::phaseShare(sources, mediumPhaseShare, adaptive);
   }
   bool sampleVolumeDirection(const VolumeSources& sources, const Medium& medium, Vec3 x, Vec3 wo, float share,
                              float uTechnique, float uChoice, Vec2 uDirection, MediumDirectionSample* out) const {

@@ -127,11 +127,13 @@ ElementId VolumeMixture::leafAt(MediumIndex medium, Vec3 point) const {
 
 void VolumeMixture::sourcesAt(ElementId volumeLeaf, VolumeSources& out) const {
   out.count = 0;
+  out.adaptiveShare = 1.0f;
   if (!volumeLeaf.valid() || volumeLeaf.kind() != ElementKind::Volume || volumeLeaf.index() >= records_.size()) return;
   const ReceiverRecord& own = records_[volumeLeaf.index()];
   double total = 0;
   for (ElementId id = own.weight > 0 ? volumeLeaf : own.up; id.valid() && out.count < VolumeSources::kMaxReceivers;) {
     const ReceiverRecord& r = records_[id.index()];
+    if (out.count == 0) out.adaptiveShare = float(r.shareLevel) / 255.0f;
     out.receivers[size_t(out.count++)] = {r.first,        r.surfaceCount, r.volumeCount, r.surfaceFirst,
                                           r.volumeFirst, r.weight,       0.0f};
     total += r.weight;
@@ -145,6 +147,37 @@ void VolumeMixture::sourcesAt(ElementId volumeLeaf, VolumeSources& out) const {
     r.cdf = float(running);
   }
   if (out.count > 0) out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+}
+
+VolumeMixture::ChainHeads VolumeMixture::chainHeads() const {
+  ChainHeads out;
+  if (records_.empty()) return out;
+  const std::vector<VolumeElement>& volumes = solution_->volumes.elements();
+  std::vector<uint32_t> headOf(volumes.size(), kNoIndex), count(volumes.size(), 0);
+  for (uint32_t v = 0; v < volumes.size(); ++v) {
+    if (!volumes[v].isLeaf()) continue;
+    const ElementId head = records_[v].weight > 0 ? ElementId::make(ElementKind::Volume, v) : records_[v].up;
+    if (!head.valid()) continue;
+    headOf[v] = head.index();
+    ++count[head.index()];
+  }
+  std::vector<uint32_t> position(volumes.size(), 0);
+  for (uint32_t h = 0; h < volumes.size(); ++h) {
+    if (count[h] == 0) continue;
+    out.heads.push_back(ElementId::make(ElementKind::Volume, h));
+    out.firstLeaf.push_back(uint32_t(out.leaves.size()));
+    position[h] = uint32_t(out.leaves.size());
+    out.leaves.resize(out.leaves.size() + count[h]);
+  }
+  out.firstLeaf.push_back(uint32_t(out.leaves.size()));
+  for (uint32_t v = 0; v < volumes.size(); ++v)
+    if (headOf[v] != kNoIndex) out.leaves[position[headOf[v]]++] = v;
+  return out;
+}
+
+void VolumeMixture::setShareLevel(ElementId head, uint32_t level) {
+  if (head.kind() == ElementKind::Volume && head.index() < records_.size())
+    records_[head.index()].shareLevel = std::min(level, 255u);
 }
 
 std::span<const VolumeMixtureEntry> VolumeMixture::entriesOf(ElementId volumeReceiver) const {

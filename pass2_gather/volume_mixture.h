@@ -67,6 +67,8 @@ struct VolumeSources {
   };
   std::array<Receiver, kMaxReceivers> receivers;
   int count = 0;
+  // The phase share learned for the chain's head (volume_learning.h; 1 until learned).
+  float adaptiveShare = 1.0f;
   bool empty() const { return count == 0; }
 };
 
@@ -125,10 +127,24 @@ class VolumeMixture {
   float linkPdf(const GatherMixture& surfaces, const VolumeSources& sources, Vec3 x, Vec3 direction,
                 ElementId hitTarget, float hitDistance, float absCosHit) const;
 
-  // The phase function's share actually used: 1 without links, else `share`.
-  static float phaseShare(const VolumeSources& sources, float share) { return sources.empty() ? 1.0f : share; }
+  // The phase function's share actually used: 1 without links, else the share learned for
+  // the chain's head (adaptive) or `share`.
+  static float phaseShare(const VolumeSources& sources, float share, bool adaptive = false) {
+    return sources.empty() ? 1.0f : adaptive ? sources.adaptiveShare : share;
+  }
+  // The receivers that start some leaf's chain, each with its leaves (volume element indices).
+  struct ChainHeads {
+    std::vector<ElementId> heads;
+    std::vector<uint32_t> firstLeaf;  // heads.size() + 1 offsets into leaves
+    std::vector<uint32_t> leaves;
+  };
+  ChainHeads chainHeads() const;
+  // The phase share, as a level of MixtureLearning::kShareLevels, of the points whose chain
+  // starts at `head` (volume_learning.h).
+  void setShareLevel(ElementId head, uint32_t level);
   // The whole mixture: the phase function (wo towards the viewer, media/medium.h) with
-  // probability phaseShare, else sampleLink. uTechnique picks the technique and, rescaled,
+  // probability phaseShare(sources, share), else sampleLink; `share` is the share chosen for
+  // the point (the learned one with Pass2Settings::adaptiveMediumShare). uTechnique picks the technique and, rescaled,
   // the entry. False for no sample (a zero-valued one).
   bool sampleDirection(const GatherMixture& surfaces, const VolumeSources& sources, const Medium& medium, Vec3 x,
                        Vec3 wo, float share, float uTechnique, float uChoice, Vec2 uDirection,
@@ -152,6 +168,7 @@ class VolumeMixture {
     uint32_t first = 0;
     uint32_t surfaceCount = 0, volumeCount = 0;
     uint32_t surfaceFirst = 0, volumeFirst = 0;
+    uint32_t shareLevel = 255;  // as a head: its learned phase share x 255 (1 until learned)
   };
   // What the pdf reads of a surface entry (as GatherMixture's EntryBounds) and of a volume one.
   struct SurfaceBounds {

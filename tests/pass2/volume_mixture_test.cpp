@@ -3,6 +3,7 @@
 // integrates to the share of samples that count, the surface tables do not see the media,
 // and volume receivers hold no emitters and only finite, positive probabilities.
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "core/sampling.h"
 #include "media/homogeneous_medium.h"
 #include "pass2_gather/gather_mixture.h"
+#include "pass2_gather/volume_learning.h"
 #include "pass2_test_util.h"
 
 namespace twopass {
@@ -288,6 +290,31 @@ TEST_F(VolumeMixtureTest, VolumeReceiversHoldNoEmittersAndOnlyPositiveProbabilit
     }
   }
   EXPECT_EQ(checked, volumes.receiverCount());
+}
+
+// The learned phase shares (volume_learning.h): the same on 1 and 2 threads, within
+// [kMinShare, 1], and the sources of every leaf take its head's.
+TEST_F(VolumeMixtureTest, LearnedSharesDoNotDependOnTheThreadCount) {
+  GatherMixture one(*solution_), two(*solution_);
+  tbb::task_arena(1).execute([&] { learnMediumShares(*scene_, one); });
+  tbb::task_arena(2).execute([&] { learnMediumShares(*scene_, two); });
+  const VolumeMixture::ChainHeads chains = one.volumeMixture().chainHeads();
+  ASSERT_GT(chains.heads.size(), 10u);
+  size_t below = 0;
+  for (size_t i = 0; i < chains.heads.size(); ++i) {
+    VolumeSources a, b, leaf;
+    one.volumeSourcesAt(chains.heads[i], a);
+    two.volumeSourcesAt(chains.heads[i], b);
+    EXPECT_EQ(a.adaptiveShare, b.adaptiveShare);
+    EXPECT_GE(a.adaptiveShare, VolumeLearning::kMinShare - 0.01f);
+    EXPECT_LE(a.adaptiveShare, 1.0f);
+    below += a.adaptiveShare < 1.0f;
+    one.volumeSourcesAt(ElementId::make(ElementKind::Volume, chains.leaves[chains.firstLeaf[i]]), leaf);
+    EXPECT_EQ(leaf.adaptiveShare, a.adaptiveShare);
+    EXPECT_EQ(GatherMixture::phaseShare(a, 0.3f, true), a.adaptiveShare);
+    EXPECT_EQ(GatherMixture::phaseShare(a, 0.3f, false), 0.3f);
+  }
+  std::printf("%zu of %zu heads learned a share below 1\n", below, chains.heads.size());
 }
 
 }  // namespace
