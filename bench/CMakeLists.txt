@@ -14,3 +14,7 @@ endif()
 if(TARGET temporal_stability)
   target_link_libraries(temporal_stability PRIVATE twopass_render twopass_image OpenImageIO::OpenImageIO)
 endif()
+# The gather mixture at points in media (bench/MEDIA.md) reads pass 2's tables.
+if(TARGET bench_volume_mixture)
+  target_link_libraries(bench_volume_mixture PRIVATE twopass_pass2)
+endif()

@@ -32,6 +32,19 @@ struct Pass2Settings : CameraRenderSettings {
   bool adaptiveShare = true;
   // Smallest alpha accepted (--alpha, pass 2): the BSDF share finds the light pass 1 missed.
   static constexpr float kMinAlpha = 1e-3f;
+  // Guided mode at points in media: the share of phase-function sampling in the mixture with
+  // the links of the point's volume element and its ancestors (volume_mixture.h,
+  // GatherMixture::phaseShare); at least kMinAlpha, so light pass 1 missed is still found.
+  // 1 (phase sampling alone, no link pdf evaluated): valued by pass 1's own radiance field,
+  // every fixed share below it had more variance on average on the dusty kitchen, the thin
+  // beam, the hazy office and the dense fog (0.9: 1.03x, 1.00x, 1.57x, 0.97x; 0.5: 1.8-7x);
+  // the links at a volume leaf are few and miss the phase function.
+  // Measured: bench/MEDIA.md, "The mixture at points in media".
+  float mediumPhaseShare = 1.0f;
+  // ... or the share learned per chain head of the volume leaves from a few samples before
+  // the render (pass2_gather/volume_learning.h): below 1 only where it lowered the variance
+  // of pass 1's field by kMargin. Measured: bench/MEDIA.md, "The mixture at points in media".
+  bool adaptiveMediumShare = false;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
   // continues the path instead of reading the element average (final mode only): near
   // contacts and in corners the element average is furthest from the value where the ray
