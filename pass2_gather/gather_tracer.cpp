@@ -21,10 +21,7 @@ GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights,
                               ? float(std::min(1.0, kUnshotGain * solution_.missingLightRatio()))
                               : 0.0f) {}
 
-namespace {
-
-// Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
-void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
+void GatherTracer::barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
   const TriangleGeometry& g = scene.description().geometry;
   const Vec3 p0 = g.positions[g.indices[3 * triangle]];
   const Vec3 e1 = g.positions[g.indices[3 * triangle + 1]] - p0, e2 = g.positions[g.indices[3 * triangle + 2]] - p0;
@@ -34,8 +31,6 @@ void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* 
   *b1 = std::clamp((d11 * d20 - d01 * d21) / denominator, 0.0f, 1.0f);
   *b2 = std::clamp((d00 * d21 - d01 * d20) / denominator, 0.0f, 1.0f - *b1);
 }
-
-}  // namespace
 
 float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, ElementId hitLeaf, float distance,
                               float absCosHit) const {
@@ -204,13 +199,23 @@ void GatherTracer::tracePath(const PathStart& start, TraceContext& context) cons
             if (flight.scattered) {
               const Vec3 x = ray.origin + ray.direction * (inside.begin + flight.distance);
               const Vec3 wo = -ray.direction;
+              VolumeSources links;
+              float phaseShare = 1.0f;
+              if (settings_.mediumPhaseShare < 1.0f) {
+                mixture_.volumeSourcesAt(mixture_.volumeLeafAt(medium, x), links);
+                phaseShare = GatherMixture::phaseShare(links, settings_.mediumPhaseShare, false);
+              }
               if (depth < settings_.maxDepth) {
                 const Vec2 uChoices = sampler.next2D(), uLightPoint = sampler.next2D();
-                addLight(throughput * mediumNextEvent(x, wo, medium, media, uChoices, uLightPoint, &out.rays),
+                addLight(throughput * mediumNextEvent(x, wo, medium, media, uChoices, uLightPoint, &out.rays, &links,
+                                                      phaseShare),
                          diffuseVertices == 0);
               }
-              float pdf = 0;
-              const Vec3 wi = media_.model(medium).samplePhase(wo, sampler.next2D(), &pdf);  // weight 1
+              float pdf = 0, weight = 1;
+              // A zero sample ends the path (the black throughput below).
+              if (!sampleMediumGather(x, wo, medium, links, phaseShare, sampler, &ray, &hit, &weight, &pdf, &out.rays))
+                weight = 0.0f;
+              throughput *= weight;
               afterSpecular = false;
               previousPdf = pdf;
               previousPosition = x;
@@ -219,9 +224,6 @@ void GatherTracer::tracePath(const PathStart& start, TraceContext& context) cons
               mirrorOnPath = kNoIndex;
               glassChoice = 0;
               ++diffuseVertices;
-              ray = Ray{x, wi};
-              ++out.rays;
-              hit = scene_.intersect(ray);
               known.reset();
               collided = true;
               break;

@@ -126,9 +126,22 @@ class GatherTracer {
   Rgb gatherAlongSegment(const Ray& ray, MediumSegment inside, MediumIndex medium, const PathStart& base,
                          TraceContext& context) const;
   // Next-event estimation at `x` in `medium` towards wo: phase x transmittance x L x MIS weight
-  // (against phase sampling) / p_L.
+  // (against the gather at x: phase sampling, or with `links` the mixture of share `phaseShare`)
+  // / p_L.
   Rgb mediumNextEvent(Vec3 x, Vec3 wo, MediumIndex medium, const MediumStack& media, Vec2 uChoices, Vec2 uLightPoint,
-                      uint32_t* rays) const;
+                      uint32_t* rays, const VolumeSources* links = nullptr, float phaseShare = 1.0f) const;
+  // Guided, a collision at x: the link mixture of x's volume leaf (Pass2Settings::mediumPhaseShare
+  // below 1; volume_mixture.h) or phase sampling alone. On success `ray` leaves x, `hit` is its
+  // first hit, *weight = phase / pdf and *pdf the exact mixture pdf; false for a zero sample.
+  bool sampleMediumGather(Vec3 x, Vec3 wo, MediumIndex medium, const VolumeSources& links, float phaseShare,
+                          PixelSampler& sampler, Ray* ray, std::optional<Hit>* hit, float* weight, float* pdf,
+                          uint32_t* rays) const;
+  // The mixture's pdf of the direction towards a light sample from x (its first hit the light).
+  float mediumGatherPdf(const VolumeSources& links, float phaseShare, MediumIndex medium, Vec3 x, Vec3 wo,
+                        const DirectLightSample& light) const;
+
+  // Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
+  static void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2);
 
   // Pass 1's reflected radiance B_r / pi at a gather ray's hit on `target` (local coordinates
   // `leafSt` there, from targetAt): smooth or flat as final reads it; zero off diffuse surfaces

@@ -10,7 +10,7 @@
 namespace twopass {
 
 Rgb GatherTracer::mediumNextEvent(Vec3 x, Vec3 wo, MediumIndex medium, const MediumStack& media, Vec2 uChoices,
-                                  Vec2 uLightPoint, uint32_t* rays) const {
+                                  Vec2 uLightPoint, uint32_t* rays, const VolumeSources* links, float phaseShare) const {
   if (lights_.lightCount() == 0) return Rgb(0.0f);
   const DirectLightSample light = lights_.sampleDirect(x, uChoices.x, uLightPoint);
   if (!(light.pdf > 0.0f) || isBlack(light.radiance)) return Rgb(0.0f);
@@ -18,9 +18,61 @@ Rgb GatherTracer::mediumNextEvent(Vec3 x, Vec3 wo, MediumIndex medium, const Med
   if (!(phase > 0.0f)) return Rgb(0.0f);
   const Rgb visible = media_.transmittance(shadowRayTowards(scene_, lights_, x, light), media, *rays);
   if (isBlack(visible)) return Rgb(0.0f);
-  // The gather from x samples the phase function: it reaches area lights too.
-  const float weight = light.isDelta ? 1.0f : powerHeuristic(light.pdf, phase);
+  // The gather from x reaches area lights too: by the phase function, or by the link mixture.
+  float gather = phase;
+  if (links && phaseShare < 1.0f) gather = mediumGatherPdf(*links, phaseShare, medium, x, wo, light);
+  const float weight = light.isDelta ? 1.0f : powerHeuristic(light.pdf, gather);
   return visible * light.radiance * (phase * weight / light.pdf);
+}
+
+float GatherTracer::mediumGatherPdf(const VolumeSources& links, float phaseShare, MediumIndex medium, Vec3 x, Vec3 wo,
+                                    const DirectLightSample& light) const {
+  if (light.isDelta) return 0.0f;
+  const uint32_t triangle = lights_.lights()[light.light].index;
+  const Vec3 n = scene_.triangleNormal(triangle);
+  ElementId target;  // stays invalid where links cannot aim (no reflected light)
+  if (mixture_.reflectsLight(triangle)) {
+    float b1, b2;
+    barycentricsOf(scene_, triangle, light.position, &b1, &b2);
+    target = mixture_.targetAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
+  }
+  return mixture_.volumeDirectionPdf(links, media_.model(medium), x, wo, light.direction, phaseShare, target,
+                                     light.distance, std::fabs(dot(light.direction, n)));
+}
+
+bool GatherTracer::sampleMediumGather(Vec3 x, Vec3 wo, MediumIndex medium, const VolumeSources& links,
+                                      float phaseShare, PixelSampler& sampler, Ray* ray, std::optional<Hit>* hit,
+                                      float* weight, float* pdf, uint32_t* rays) const {
+  const HomogeneousMediumModel& model = media_.model(medium);
+  if (!(phaseShare < 1.0f)) {
+    const Vec3 wi = model.samplePhase(wo, sampler.next2D(), pdf);  // weight phase / pdf = 1
+    *ray = Ray{x, wi};
+    ++*rays;
+    *hit = scene_.intersect(*ray);
+    *weight = 1.0f;
+    return true;
+  }
+  const Vec2 uDirection = sampler.next2D();
+  const float uTechnique = sampler.nextUnstratified1D(), uChoice = sampler.nextUnstratified1D();
+  MediumDirectionSample d;
+  if (!mixture_.sampleVolumeDirection(links, model, x, wo, phaseShare, uTechnique, uChoice, uDirection, &d))
+    return false;
+  *ray = Ray{x, d.direction};
+  ++*rays;
+  *hit = scene_.intersect(*ray);
+  ElementId target;
+  float distance = 0, absCos = 0;
+  if (*hit) {
+    const Vec3 n = scene_.triangleNormal((*hit)->triangle);
+    target = mixture_.targetAt((*hit)->triangle, (*hit)->b1, (*hit)->b2, dot(d.direction, n) < 0.0f);
+    distance = (*hit)->t;
+    absCos = std::fabs(dot(d.direction, n));
+  }
+  if (d.fromLinks && !d.link.countsWith(target, distance)) return false;  // a hidden point
+  *pdf = mixture_.volumeDirectionPdf(links, model, x, wo, d.direction, phaseShare, target, distance, absCos);
+  if (!(*pdf > 0.0f) || !std::isfinite(*pdf)) return false;
+  *weight = model.phase(wo, d.direction) / *pdf;
+  return true;
 }
 
 Rgb GatherTracer::gatherAlongSegment(const Ray& ray, MediumSegment inside, MediumIndex medium, const PathStart& base,

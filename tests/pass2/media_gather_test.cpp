@@ -81,28 +81,37 @@ TEST(Pass2Media, FinalsMeanBiasInASmokyCornellBoxIsSmall) {
 }
 
 // Guided is unbiased: a per-pixel Welch z-test of the means of 8 seeds against the path tracer's
-// (about 14 degrees of freedom: an unbiased pixel exceeds |z| 3.5 with probability ~0.3%).
+// (about 14 degrees of freedom: an unbiased pixel exceeds |z| 3.5 with probability ~0.3%), with
+// directions at collisions by the phase function alone (the default) and by the link mixture
+// at phase share 0.5 (volume_mixture.h).
 TEST(Pass2Media, GuidedAgreesWithThePathTracerPerPixelInSmoke) {
   const RenderScene scene = smokyCornellBox();
   const Pass1Solution solution = pass2test::solve(scene, 200'000);
   constexpr int kSeeds = 8, kSize = 16;
-  std::vector<RenderedImage> guided, path;
-  for (int k = 0; k < kSeeds; ++k) {
-    const Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kSize, kSize, 16, 100 + uint64_t(k));
-    guided.push_back(pass2test::renderPass2(scene, solution, kCornellCamera, s).image);
+  std::vector<RenderedImage> path;
+  for (int k = 0; k < kSeeds; ++k)
     path.push_back(pass2test::renderPath(scene, kCornellCamera, kSize, kSize, 32, 200 + uint64_t(k)).image);
+  const pass2test::PixelStatistics p = pass2test::statistics(path);
+  for (const float phaseShare : {1.0f, 0.5f}) {
+    std::vector<RenderedImage> guided;
+    for (int k = 0; k < kSeeds; ++k) {
+      Pass2Settings s = pass2test::pass2Settings(GatherMode::Guided, kSize, kSize, 16, 100 + uint64_t(k));
+      s.mediumPhaseShare = phaseShare;
+      guided.push_back(pass2test::renderPass2(scene, solution, kCornellCamera, s).image);
+    }
+    const pass2test::PixelStatistics g = pass2test::statistics(guided);
+    size_t failing = 0;
+    for (size_t v = 0; v < g.mean.size(); ++v) {
+      const double variance = g.varianceOfMean[v] + p.varianceOfMean[v];
+      failing += variance == 0 ? g.mean[v] != p.mean[v] : std::fabs(g.mean[v] - p.mean[v]) / std::sqrt(variance) > 3.5;
+    }
+    const pass2test::MeanComparison global = pass2test::compareImageMeans(p.imageMeans, g.imageMeans);
+    std::printf("guided (phase share %.1f) vs path in smoke: %zu of %zu pixel channels beyond |z| 3.5, global z %.2f "
+                "(%.5f, %.5f)\n",
+                phaseShare, failing, g.mean.size(), global.z, global.b, global.a);
+    EXPECT_LE(double(failing), 0.01 * double(g.mean.size())) << "phase share " << phaseShare;
+    EXPECT_LT(std::fabs(global.z), 4.0) << "phase share " << phaseShare;
   }
-  const pass2test::PixelStatistics g = pass2test::statistics(guided), p = pass2test::statistics(path);
-  size_t failing = 0;
-  for (size_t v = 0; v < g.mean.size(); ++v) {
-    const double variance = g.varianceOfMean[v] + p.varianceOfMean[v];
-    failing += variance == 0 ? g.mean[v] != p.mean[v] : std::fabs(g.mean[v] - p.mean[v]) / std::sqrt(variance) > 3.5;
-  }
-  const pass2test::MeanComparison global = pass2test::compareImageMeans(p.imageMeans, g.imageMeans);
-  std::printf("guided vs path in smoke: %zu of %zu pixel channels beyond |z| 3.5, global z %.2f (%.5f, %.5f)\n",
-              failing, g.mean.size(), global.z, global.b, global.a);
-  EXPECT_LE(double(failing), 0.01 * double(g.mean.size()));
-  EXPECT_LT(std::fabs(global.z), 4.0);
 }
 
 TEST(Pass2Media, RendersAreIdenticalOnOneAndTwoThreads) {
