@@ -227,7 +227,7 @@ class GatherMixture {
   ElementId volumeLeafAt(MediumIndex medium, Vec3 point) const { return volumes_.leafAt(medium, point); }
   void volumeSourcesAt(ElementId volumeLeaf, VolumeSources& out) const { volumes_.sourcesAt(volumeLeaf, out); }
   // The phase function's share at such a point: 1 without links, else the learned one
-  // (Pass2Settings::adaptiveMediumShare) or Pass2Settings::mediumPhaseShare.
+  // (volume_learning.h, measured only) or Pass2Settings::mediumPhaseShare.
   static float phaseShare(const VolumeSources& sources, float mediumPhaseShare, bool adaptive) {
     return VolumeMixture::phaseShare(sources, mediumPhaseShare, adaptive);
   }

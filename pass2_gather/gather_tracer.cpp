@@ -21,7 +21,10 @@ GatherTracer::GatherTracer(const RenderScene& scene, const LightSampler& lights,
                               ? float(std::min(1.0, kUnshotGain * solution_.missingLightRatio()))
                               : 0.0f) {}
 
-void GatherTracer::barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
+namespace {
+
+// Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
+void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2) {
   const TriangleGeometry& g = scene.description().geometry;
   const Vec3 p0 = g.positions[g.indices[3 * triangle]];
   const Vec3 e1 = g.positions[g.indices[3 * triangle + 1]] - p0, e2 = g.positions[g.indices[3 * triangle + 2]] - p0;
@@ -30,6 +33,16 @@ void GatherTracer::barycentricsOf(const RenderScene& scene, uint32_t triangle, V
   const float denominator = d00 * d11 - d01 * d01;
   *b1 = std::clamp((d11 * d20 - d01 * d21) / denominator, 0.0f, 1.0f);
   *b2 = std::clamp((d00 * d21 - d01 * d20) / denominator, 0.0f, 1.0f - *b1);
+}
+
+}  // namespace
+
+ElementId GatherTracer::linkTargetOfLight(const DirectLightSample& light) const {
+  const uint32_t triangle = lights_.lights()[light.light].index;
+  if (!mixture_.reflectsLight(triangle)) return {};
+  float b1, b2;
+  barycentricsOf(scene_, triangle, light.position, &b1, &b2);
+  return mixture_.leafAt(triangle, b1, b2, dot(light.direction, scene_.triangleNormal(triangle)) < 0.0f);
 }
 
 float GatherTracer::gatherPdf(const GatherSources& sources, float bsdfPdf, ElementId hitLeaf, float distance,
@@ -372,12 +385,7 @@ void GatherTracer::tracePath(const PathStart& start, TraceContext& context) cons
               if (!light.isDelta) {
                 const uint32_t triangle = lights_.lights()[light.light].index;
                 const Vec3 n = scene_.triangleNormal(triangle);
-                ElementId lightLeaf;  // stays invalid where links cannot aim (no reflected light)
-                if (mixture_.reflectsLight(triangle)) {
-                  float b1, b2;
-                  barycentricsOf(scene_, triangle, light.position, &b1, &b2);
-                  lightLeaf = mixture_.leafAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
-                }
+                const ElementId lightLeaf = linkTargetOfLight(light);
                 const float mixturePdf = gatherPdf(sources, bsdf.pdf(wo, light.direction), lightLeaf, light.distance,
                                                    std::fabs(dot(light.direction, n)));
                 weight = powerHeuristic(light.pdf, mixturePdf);

@@ -140,8 +140,9 @@ class GatherTracer {
   float mediumGatherPdf(const VolumeSources& links, float phaseShare, MediumIndex medium, Vec3 x, Vec3 wo,
                         const DirectLightSample& light) const;
 
-  // Barycentrics (b1, b2) of a point on a triangle (light samples carry only the position).
-  static void barycentricsOf(const RenderScene& scene, uint32_t triangle, Vec3 p, float* b1, float* b2);
+  // What a gather ray reaching an area light's sample point hits, as the link pdf sees it: the
+  // emitter's leaf on the side facing the ray, invalid where links cannot aim (no reflected light).
+  ElementId linkTargetOfLight(const DirectLightSample& light) const;
 
   // Pass 1's reflected radiance B_r / pi at a gather ray's hit on `target` (local coordinates
   // `leafSt` there, from targetAt): smooth or flat as final reads it; zero off diffuse surfaces

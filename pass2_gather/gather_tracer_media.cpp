@@ -28,15 +28,9 @@ Rgb GatherTracer::mediumNextEvent(Vec3 x, Vec3 wo, MediumIndex medium, const Med
 float GatherTracer::mediumGatherPdf(const VolumeSources& links, float phaseShare, MediumIndex medium, Vec3 x, Vec3 wo,
                                     const DirectLightSample& light) const {
   if (light.isDelta) return 0.0f;
-  const uint32_t triangle = lights_.lights()[light.light].index;
-  const Vec3 n = scene_.triangleNormal(triangle);
-  ElementId target;  // stays invalid where links cannot aim (no reflected light)
-  if (mixture_.reflectsLight(triangle)) {
-    float b1, b2;
-    barycentricsOf(scene_, triangle, light.position, &b1, &b2);
-    target = mixture_.targetAt(triangle, b1, b2, dot(light.direction, n) < 0.0f);
-  }
-  return mixture_.volumeDirectionPdf(links, media_.model(medium), x, wo, light.direction, phaseShare, target,
+  const Vec3 n = scene_.triangleNormal(lights_.lights()[light.light].index);
+  return mixture_.volumeDirectionPdf(links, media_.model(medium), x, wo, light.direction, phaseShare,
+                                     linkTargetOfLight(light),
                                      light.distance, std::fabs(dot(light.direction, n)));
 }
 

@@ -40,11 +40,9 @@ struct Pass2Settings : CameraRenderSettings {
   // beam, the hazy office and the dense fog (0.9: 1.03x, 1.00x, 1.57x, 0.97x; 0.5: 1.8-7x);
   // the links at a volume leaf are few and miss the phase function.
   // Measured: bench/MEDIA.md, "The mixture at points in media".
+  // (A share learned per chain head, pass2_gather/volume_learning.h, gained nothing on the
+  // same field and is not an option: bench/MEDIA.md.)
   float mediumPhaseShare = 1.0f;
-  // ... or the share learned per chain head of the volume leaves from a few samples before
-  // the render (pass2_gather/volume_learning.h): below 1 only where it lowered the variance
-  // of pass 1's field by kMargin. Measured: bench/MEDIA.md, "The mixture at points in media".
-  bool adaptiveMediumShare = false;
   // A gather ray shorter than this many element sizes (sqrt of the hit leaf's area)
   // continues the path instead of reading the element average (final mode only): near
   // contacts and in corners the element average is furthest from the value where the ray

@@ -1,5 +1,5 @@
 // The phase share of the mixture at points in media, learned per chain head from a few
-// samples at the head's own points before the render (Pass2Settings::adaptiveMediumShare), as
+// samples at the head's own points before the render (measured by bench_volume_mixture, not used by the renderer: it gained nothing), as
 // mixture_learning.h learns the surfaces' BSDF share.
 //
 // Every volume leaf whose chain starts at one head has the same link mixture

@@ -144,7 +144,7 @@ class VolumeMixture {
   void setShareLevel(ElementId head, uint32_t level);
   // The whole mixture: the phase function (wo towards the viewer, media/medium.h) with
   // probability phaseShare(sources, share), else sampleLink; `share` is the share chosen for
-  // the point (the learned one with Pass2Settings::adaptiveMediumShare). uTechnique picks the technique and, rescaled,
+  // the point (or one learned by volume_learning.h). uTechnique picks the technique and, rescaled,
   // the entry. False for no sample (a zero-valued one).
   bool sampleDirection(const GatherMixture& surfaces, const VolumeSources& sources, const Medium& medium, Vec3 x,
                        Vec3 wo, float share, float uTechnique, float uChoice, Vec2 uDirection,

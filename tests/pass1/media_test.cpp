@@ -53,6 +53,22 @@ SceneDescription hazyFloor(Rgb hazeA, Rgb hazeS) {
   return d;
 }
 
+// Sunlight straight down onto a black 20 x 20 m floor through a 10 cm slab of a scattering
+// medium (no absorption) a metre above it.
+RenderScene sunThroughSlab(float sigmaS, float g) {
+  SceneDescription d;
+  addQuad(d, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, addMaterial(d, pass1test::diffuse(Rgb(0.0f))),
+          "floor");
+  addBox(d, {-10, 1, -10}, {10, 1.1f, 10}, addMediumMaterial(d, homogeneous("slab", Rgb(0.0f), Rgb(sigmaS), g)), false,
+         "slab");
+  PunctualLight sun;
+  sun.kind = PunctualKind::Directional;
+  sun.direction = {0, -1, 0};
+  sun.intensity = Rgb(1.0f);
+  d.lights.push_back(sun);
+  return RenderScene(std::move(d));
+}
+
 // Sunlight straight down through a thin scattering slab (optical depth 0.02, no absorption)
 // onto a black floor: the floor takes the unscattered light, e^-0.1, and the scattered light's
 // forward share F(g) = (1 + g) / 2g - (1 - g^2) / (2g sqrt(1 + g^2)) (Henyey-Greenstein, single
@@ -63,17 +79,7 @@ TEST(Pass1Media, ForwardScatteringCarriesLightOnThroughASlab) {
   // The floor's share of the emitted power; the sun's particles cover more than the floor, so
   // the slab's effect is the ratio to the same scene with a clear slab.
   auto floorShare = [](float sigmaS, float g) {
-    SceneDescription d;
-    addQuad(d, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, addMaterial(d, pass1test::diffuse(Rgb(0.0f))),
-            "floor");
-    addBox(d, {-10, 1, -10}, {10, 1.1f, 10}, addMediumMaterial(d, homogeneous("slab", Rgb(0.0f), Rgb(sigmaS), g)),
-           false, "slab");
-    PunctualLight sun;
-    sun.kind = PunctualKind::Directional;
-    sun.direction = {0, -1, 0};
-    sun.intensity = Rgb(1.0f);
-    d.lights.push_back(sun);
-    const RenderScene scene(std::move(d));
+    const RenderScene scene = sunThroughSlab(sigmaS, g);
     const Pass1Statistics st = solvePass1(scene, budget(200'000)).statistics;
     return (st.absorbedPower - st.absorbedInMediaPower) / st.emittedPower;
   };
@@ -90,17 +96,7 @@ TEST(Pass1Media, ForwardScatteringCarriesLightOnThroughASlab) {
 // The same slab at g = 0.8: each volume element's light flow points down the beam, and what it
 // scatters towards a direction averages, over the sphere, to its isotropic in-scattered radiance.
 TEST(Pass1Media, AVolumeElementScattersOnAboutTheFlowOfItsLight) {
-  SceneDescription d;
-  addQuad(d, {-10, 0, -10}, {-10, 0, 10}, {10, 0, 10}, {10, 0, -10}, addMaterial(d, pass1test::diffuse(Rgb(0.0f))),
-          "floor");
-  addBox(d, {-10, 1, -10}, {10, 1.1f, 10}, addMediumMaterial(d, homogeneous("slab", Rgb(0.0f), Rgb(0.2f), 0.8f)),
-         false, "slab");
-  PunctualLight sun;
-  sun.kind = PunctualKind::Directional;
-  sun.direction = {0, -1, 0};
-  sun.intensity = Rgb(1.0f);
-  d.lights.push_back(sun);
-  const RenderScene scene(std::move(d));
+  const RenderScene scene = sunThroughSlab(0.2f, 0.8f);
   const Pass1Solution s = solvePass1(scene, budget(50'000));
   ASSERT_EQ(s.volumeFlow.size(), s.volumes.size());
   int checked = 0;
