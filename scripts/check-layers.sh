@@ -13,7 +13,8 @@ declare -A allowed=(
   [scene]="$base" [pass1_solution]="$base pass1_solution" [pass1_hmcr]="$base pass1_solution pass1_hmcr"
   [firstpass_image]="$base image pass1_solution firstpass_image"
   [pass2_gather]="$base image pass1_solution pass2_gather" [path_tracer]="$base image path_tracer"
-  [render]="$passes render" [cli]="$passes render report cli" [bench]="$passes render bench"
+  [radiosity]="$base image radiosity"
+  [render]="$passes radiosity render" [cli]="$passes render report cli" [bench]="$passes radiosity render bench"
 )
 
 violations=0
