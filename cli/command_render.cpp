@@ -63,6 +63,7 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   request.pass1File = options.pass1File;
   request.pass1TimeShare = options.pass1TimeShare;
   request.previewEvery = options.previewEvery;
+  request.radiosity = {options.elementSize, options.unshotFraction, options.ambient};
   Pass2Settings& gather = request.gather;
   if (options.alpha) gather.alpha = *options.alpha;
   // A share asked for is a fixed share, unless the adaptive one is asked for too.

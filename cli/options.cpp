@@ -19,6 +19,7 @@
 #include "pass1_solution/pass1_settings.h"
 #include "pass2_gather/pass2_settings.h"
 #include "path_tracer/path_tracer_settings.h"
+// RadiositySettings comes through render/render_methods.h: cli/ may not include radiosity/.
 #include "render/two_pass_budget.h"
 
 namespace twopass::cli {
@@ -163,9 +164,9 @@ OptionTable<RenderOptions> makeRenderTable() {
   for (RenderSpec& spec : passOneTuningOptions<R>()) table.push_back(std::move(spec));
   table.insert(table.end(), {
       {.names = {"--shading"}, .kind = ValueKind::Choice, .choices = {"smooth", "flat"},
-       .defaultShown = R{}.smoothShading ? "smooth" : "flat", .methods = kTwoPassMethods,
-       .help = "first-pass image, and what final's gather rays read: corner interpolation or element values "
-               "(default {default})",
+       .defaultShown = R{}.smoothShading ? "smooth" : "flat", .methods = kTwoPassMethods | kRadiosityMethods,
+       .help = "first-pass image, and what final's gather rays read: corner interpolation or element values; "
+               "radiosity: Gouraud or flat elements (default {default})",
        .set = assign(&R::smoothShading)},
       {.names = {"--preview-every"}, .kind = ValueKind::Whole, .valueName = "K", .whole = {1, 1000000},
        .methods = kMethodFirstPass, .tunesComputedPass1 = true,
@@ -207,6 +208,20 @@ OptionTable<RenderOptions> makeRenderTable() {
                        formatNumber(TwoPassBudget::kGuidedShare),
        .methods = kGatherMethods, .help = "under --time, pass 1's share of the budget (default {default})",
        .set = assign(&R::pass1TimeShare)},
+      // From here on the radiosity baseline's options: usage() starts their section there.
+      {.names = {"--element-size"}, .kind = ValueKind::Float, .valueName = "METRES", .real = {1e-6, 1e6},
+       .defaultShown = "the scene's bounding diagonal / " + formatNumber(RadiositySettings::kDiagonalsPerElement),
+       .methods = kRadiosityMethods,
+       .help = "longest element edge of the uniform mesh (default {default})", .set = assign(&R::elementSize)},
+      {.names = {"--unshot"}, .kind = ValueKind::Real, .valueName = "F", .real = {1e-9, 0.999},
+       .defaultShown = formatNumber(RadiositySettings{}.unshotFraction), .methods = kRadiosityMethods,
+       .help = "stop shooting once the unshot power is at most F of the emitted power (default {default}; "
+               "--time may stop it earlier)",
+       .set = assign(&R::unshotFraction)},
+      {.names = {"--ambient"}, .kind = ValueKind::Choice, .choices = {"on", "off"}, .defaultShown = "on",
+       .methods = kRadiosityMethods,
+       .help = "add Cohen et al.'s ambient term for the unshot light to the image (default {default})",
+       .set = [](R& o, const OptionValue& v) { o.ambient = v.text == "on"; }},
   });
   return table;
 }
@@ -438,6 +453,8 @@ std::string usage() {
   size_t k = 0;
   for (; k < table.size() && table[k].methods == kAllMethods; ++k) appendRenderEntry(out, table[k]);
   out += "\ntwo-pass options (render --method final|guided|firstpass, and pass1):\n";
+  for (; k < table.size() && table[k].methods != kRadiosityMethods; ++k) appendRenderEntry(out, table[k]);
+  out += "\nradiosity options (render --method radiosity; see cli/README.md):\n";
   for (; k < table.size(); ++k) appendRenderEntry(out, table[k]);
   out += "\nfarm options (every render option passes through to the frames; see cli/README.md):\n";
   for (const auto& [head, help] : farmOptionHelp()) appendEntry(out, head, help);

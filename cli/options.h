@@ -56,6 +56,10 @@ struct RenderOptions {
   std::optional<bool> rouletteControl;  // final/guided: pass 1 as the roulette's control variate
   // final/guided under --time: pass 1's share of the budget (unset: the method's default).
   std::optional<double> pass1TimeShare;
+  // radiosity (its shading is --shading too).
+  std::optional<float> elementSize;       // metres
+  std::optional<double> unshotFraction;   // stop at this unshot fraction of the emitted power
+  bool ambient = true;                    // the ambient term in the image
 };
 
 // `twopass pass1 SCENE -o FILE`: compute and save the view-independent solution.
@@ -115,6 +119,7 @@ inline constexpr MethodSet kMethodFinal = kFinalGatherOptions, kMethodFirstPass 
 inline constexpr MethodSet kGatherMethods = kGatherOptions;
 inline constexpr MethodSet kTwoPassMethods = kPass1Options;
 inline constexpr MethodSet kAllMethods = kCommonOptions;
+inline constexpr MethodSet kRadiosityMethods = kRadiosityOptions;
 MethodSet methodFromName(const std::string& name);  // the families it reads; 0 for no method
 
 // Without --resolution the image is this wide, its height from the camera's aspect ratio.

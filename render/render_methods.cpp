@@ -8,6 +8,7 @@
 #include "pass1_solution/solution_file.h"
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
+#include "radiosity/radiosity_image.h"
 #include "render/two_pass_budget.h"
 
 namespace twopass {
@@ -155,16 +156,73 @@ FrameResult renderGatherFrame(MethodContext& c, GatherMode mode) {
   return result;
 }
 
+// The radiosity baseline's share of a time budget for its solve; the image (no noise of its
+// own, 16 jittered samples for the edges) takes well under the rest on the library's scenes.
+constexpr double kRadiositySolveShare = 0.9;
+
+std::string percent(double fraction) {
+  const std::string text = std::to_string(100 * fraction);
+  return text.substr(0, text.find('.') + 3) + "%";
+}
+
+// The solve (once per run, within the budget's share), then the image.
+FrameResult renderRadiosityFrame(MethodContext& c) {
+  const double budget = c.request.timeBudgetSeconds;
+  const bool computed = !c.shared.radiosity;
+  if (computed) {
+    RadiositySettings settings;
+    settings.elementSize = c.request.radiosity.elementSize.value_or(settings.elementSize);
+    settings.unshotFraction = c.request.radiosity.unshotFraction.value_or(settings.unshotFraction);
+    settings.seed = c.request.seed;
+    settings.timeBudgetSeconds = budget * kRadiositySolveShare;
+    if (!c.scene.description().lights.empty())
+      c.observer.warning("radiosity shoots from emitting surfaces only: the scene's " +
+                         std::to_string(c.scene.description().lights.size()) +
+                         " punctual light(s) are ignored (--method path, final, guided or firstpass light them)");
+    const RadiositySolution& solution =
+        c.shared.radiosity.emplace(solveRadiosity(c.scene, settings, c.observer.progress(), &c.cancel));
+    const RadiosityStatistics& s = solution.statistics;
+    if (!s.interrupted && s.unshotFraction() > settings.unshotFraction)
+      c.observer.warning("radiosity stopped by the time budget at unshot " + percent(s.unshotFraction()) +
+                         " (target " + percent(settings.unshotFraction) + "): the ambient term stands in for the rest");
+  }
+  const RadiositySolution& solution = *c.shared.radiosity;
+  RadiosityImageSettings settings;
+  setFrame(settings, c);
+  settings.samplesPerPixel = c.request.samplesPerPixel.value_or(settings.samplesPerPixel);
+  settings.smooth = c.request.smoothShading;
+  settings.ambient = c.request.radiosity.ambient;
+  if (budget > 0) settings.timeBudgetSeconds = std::max(1e-3, budget - secondsSince(c.start));
+  // Interrupted during the solve: the image of what was shot is still shown in full.
+  const bool interruptedBefore = c.cancel.cancelled();
+  const CancelToken notCancelled;
+  CameraRenderResult render = renderRadiosity(c.scene, solution, c.frame.camera, settings,
+                                              interruptedBefore ? notCancelled : c.cancel, c.observer.progress(),
+                                              Clock::now());
+  render.interrupted |= interruptedBefore;
+  const RadiosityStatistics& s = solution.statistics;
+  const std::string summary =
+      std::to_string(solution.mesh.elements().size()) + " elements, " + std::to_string(s.shots) +
+      " shots, unshot " + percent(s.unshotFraction()) +
+      (computed ? " in " + std::to_string(s.seconds) + " s" : " (the first frame's)") + "; image " +
+      std::to_string(render.samplesPerPixel) + " spp in " + std::to_string(render.seconds) + " s";
+  FrameResult result = frameResult(std::move(render), c, summary);
+  result.pass1Reused = !computed;
+  return result;
+}
+
 FrameResult renderFinalFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Final); }
 FrameResult renderGuidedFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Guided); }
 
-constexpr std::array<RenderMethod, 4> kMethods{{
+constexpr std::array<RenderMethod, 5> kMethods{{
     {"final", "pass 1 + final gather",
      kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame},
     {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame},
     {"firstpass", "pass 1 shown directly", kCommonOptions | kPass1Options | kPreviewOptions, renderFirstPassFrame,
      true},
     {"path", "the reference path tracer", kCommonOptions, renderPathFrame, true},
+    {"radiosity", "the lecture's progressive-refinement radiosity, a baseline", kCommonOptions | kRadiosityOptions,
+     renderRadiosityFrame},
 }};
 
 }  // namespace

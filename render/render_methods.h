@@ -12,6 +12,7 @@
 #include "core/cancel.h"
 #include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/gather_mixture.h"
+#include "radiosity/radiosity_solver.h"
 #include "render/render_request.h"
 #include "scene/render_scene.h"
 
@@ -22,6 +23,7 @@ namespace twopass {
 struct SharedPasses {
   std::optional<Pass1Solution> solution;
   std::optional<GatherMixture> tables;
+  std::optional<RadiositySolution> radiosity;  // view-independent too: solved once per run
 };
 
 struct MethodContext {
@@ -43,6 +45,7 @@ enum MethodOptions : uint8_t {
   kGatherOptions = 4,       // pass 2's gather (alpha, mirror and glass light, roulette, share)
   kFinalGatherOptions = 8,  // final's reads of pass 1 (short rays, stand-ins)
   kPreviewOptions = 16,     // images of pass 1 while it runs
+  kRadiosityOptions = 32,   // the radiosity baseline's mesh, stopping and ambient term
 };
 
 struct RenderMethod {

@@ -26,6 +26,13 @@ struct Pass1Request {
   std::optional<uint64_t> memoryLimitBytes;  // default: Pass1Settings' (half the machine's memory)
 };
 
+// The radiosity baseline as the user sets it; unset: RadiositySettings' defaults.
+struct RadiosityRequest {
+  std::optional<float> elementSize;      // metres
+  std::optional<double> unshotFraction;  // stop once the unshot power is this fraction of the emitted
+  bool ambient = true;                   // the ambient term in the image
+};
+
 struct RenderRequest {
   std::string method = "final";         // a name of renderMethods()
   std::optional<int> samplesPerPixel;   // default: the method's (unlimited under a time budget)
@@ -41,6 +48,7 @@ struct RenderRequest {
   // The gather's own options (alpha, short rays, stand-ins...); its camera-render fields
   // (size, samples, time, depth, seed) are ignored: they come from the request and the frame.
   Pass2Settings gather;
+  RadiosityRequest radiosity;  // --method radiosity (its shading is smoothShading)
 };
 
 struct FrameRequest {

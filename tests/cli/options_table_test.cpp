@@ -77,8 +77,8 @@ std::string realText(double bound, int direction = 0) {
 }
 
 std::string firstMethodOf(MethodSet methods) {
-  for (const char* name : {"final", "guided", "firstpass", "path"})
-    if (methods & methodFromName(name)) return name;
+  for (const RenderMethod& method : renderMethods())
+    if (methods & method.options) return std::string(method.name);
   return "";
 }
 
@@ -139,7 +139,8 @@ TEST(OptionsTable, HelpListsEveryOptionWithItsDefault) {
        {"--method", "--camera", "--spp", "--time", "--threads", "--resolution", "--seed", "--max-depth", "-o",
         "--view", "--exposure", "--ocio-config", "--allow-external-files", "--quiet", "--pass1", "--particles",
         "--eps", "--min-area", "--shading", "--preview-every", "--alpha", "--short-ray", "--mirror-light",
-        "--glass-light", "--roulette-cv", "--link-standin", "--caustic-standin", "--pass1-share"})
+        "--glass-light", "--roulette-cv", "--link-standin", "--caustic-standin", "--pass1-share", "--element-size",
+        "--unshot", "--ambient"})
     EXPECT_NE(text.find(std::string("  ") + flag), std::string::npos) << flag;
   EXPECT_NE(text.find("[--json]"), std::string::npos);
 }
