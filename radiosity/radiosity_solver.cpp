@@ -16,6 +16,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A receiver farther from the shooter's centroid than sqrt(kFarSquared x shooter area) (3.2
+// element sizes) takes one sample of it instead of n: there the form factor varies little
+// over the shooter and the visibility of one random point is as good an estimate, at a
+// quarter of the rays (Wallace et al. adapt the shooter's samples to the distance too).
+constexpr float kFarSquared = 10.0f;
+
 // Index-matched surfaces a visibility ray may cross before it counts as blocked.
 constexpr int kMaxBoundaryCrossings = 16;
 
@@ -142,7 +148,9 @@ void RadiositySolver::receiverIrradiance(uint32_t shooter, uint8_t side, Rgb uns
   const Vec3 a = s.corner(mesh.positions(), 0), b = s.corner(mesh.positions(), 1), c = s.corner(mesh.positions(), 2);
   const Vec3 mab = (a + b) * 0.5f, mbc = (b + c) * 0.5f, mca = (c + a) * 0.5f;
   // Four strata (the midpoint sub-triangles) from four samples on; below, the whole element.
-  const Vec3 strata[4][3] = {{a, mab, mca}, {mab, b, mbc}, {mca, mbc, c}, {mbc, mca, mab}};
+  const Vec3 strata4[4][3] = {{a, mab, mca}, {mab, b, mbc}, {mca, mbc, c}, {mbc, mca, mab}};
+  const Vec3 whole[3] = {a, b, c};
+  const Vec3 centroid = (a + b + c) / 3.0f;
   const int n = settings_.shooterSamples;
   const int strataUsed = n >= 4 ? 4 : 1;
   const Vec3 shooterNormal = side ? -s.normal : s.normal;
@@ -157,15 +165,24 @@ void RadiositySolver::receiverIrradiance(uint32_t shooter, uint8_t side, Rgb uns
         for (size_t v = range.begin(); v != range.end(); ++v) {
           const Vec3 p = positions[v], normal = normals[v];
           float factor[2] = {0, 0};
+          // The shooter is planar: a vertex behind its plane sees none of it.
+          const Vec3 toCentroid = centroid - p;
+          if (dot(shooterNormal, toCentroid) >= 0) {
+            out[2 * v] = out[2 * v + 1] = Rgb(0.0f);
+            continue;
+          }
+          // Far from the shooter one sample over the whole element does (see kFarSquared).
+          const bool far = dot(toCentroid, toCentroid) > kFarSquared * s.area;
+          const int samples = far ? 1 : n;
+          const int strata = far ? 1 : strataUsed;
           RandomStream rng(seed, shot, v);
-          for (int k = 0; k < n; ++k) {
-            const int stratum = k % strataUsed;
-            // Samples in this stratum: n / strata, one more for the first n % strata.
-            const int inStratum = n / strataUsed + (stratum < n % strataUsed ? 1 : 0);
-            const float weight = s.area / float(strataUsed) / float(inStratum);
-            const Vec3* t = strataUsed == 4 ? strata[stratum] : strata[0];
-            const Vec3 x = strataUsed == 4 ? pointInTriangle(t[0], t[1], t[2], rng.next2D())
-                                           : pointInTriangle(a, b, c, rng.next2D());
+          for (int k = 0; k < samples; ++k) {
+            const int stratum = k % strata;
+            // Samples in this stratum: samples / strata, one more for the first samples % strata.
+            const int inStratum = samples / strata + (stratum < samples % strata ? 1 : 0);
+            const float weight = s.area / float(strata) / float(inStratum);
+            const Vec3* t = strata == 4 ? strata4[stratum] : whole;
+            const Vec3 x = pointInTriangle(t[0], t[1], t[2], rng.next2D());
             const Vec3 d = x - p;
             const float r2 = dot(d, d);
             if (!(r2 > 0)) continue;
@@ -177,7 +194,9 @@ void RadiositySolver::receiverIrradiance(uint32_t shooter, uint8_t side, Rgb uns
             const Vec3 receiverFacing = receiverSide ? -normal : normal;
             ++count;
             if (!visible(p, receiverFacing, x, shooterNormal)) continue;
-            factor[receiverSide] += weight * cosShooter * std::fabs(cosReceiver) / (kPi * r2 + weight);
+            // Wallace's disc term keeps near samples finite; far away it would only bias the
+            // one sample low (by A / (pi r^2), 1% in the furnace), so it is left out there.
+            factor[receiverSide] += weight * cosShooter * std::fabs(cosReceiver) / (kPi * r2 + (far ? 0.0f : weight));
           }
           out[2 * v] = unshotRadiosity * factor[0];
           out[2 * v + 1] = unshotRadiosity * factor[1];

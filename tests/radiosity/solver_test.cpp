@@ -35,7 +35,7 @@ TEST(RadiosityFormFactors, OpposedUnitSquaresAtGapOneMatchHowell) {
   const double exact = formFactorOpposed(1, 1, 1);
   ASSERT_NEAR(exact, 0.199825, 1e-6);
   const double f = rayCastFormFactor(d, 0.1f);
-  EXPECT_NEAR(f, exact, 0.01 * exact);  // measured 0.200228 (+0.2%)
+  EXPECT_NEAR(f, exact, 0.01 * exact);  // measured 0.200252 (+0.2%)
 }
 
 TEST(RadiosityFormFactors, PerpendicularRectanglesSharingAnEdgeMatchHowell) {
@@ -51,7 +51,7 @@ TEST(RadiosityFormFactors, PerpendicularRectanglesSharingAnEdgeMatchHowell) {
   // The shared edge is where vertex sampling errs most: there the irradiance is 0 (the
   // emitter is seen edge on), which the boundary vertices' receive points avoid.
   const double f = rayCastFormFactor(d, 0.1f);
-  EXPECT_NEAR(f, exact, 0.01 * exact);  // measured 0.306688 (-0.5%)
+  EXPECT_NEAR(f, exact, 0.01 * exact);  // measured 0.306943 (-0.4%)
 }
 
 RadiositySolution furnace(const std::string& file, double unshot, float elementSize) {
@@ -77,9 +77,9 @@ TEST(RadiosityFurnace, EveryVertexReachesEOverOneMinusRhoOnceUnshotIsSmall) {
     }
   meanError /= double(count);
   // The room's corners, where three planes meet and a vertex's value stands for elements
-  // whose light falls steeply towards the corner, set the worst vertex (measured -6.8% with
-  // 0.6 m elements: 824 elements, 4654 shots; -9.1% with 0.5 m); the mean is within the
-  // unshot fraction and the form factors' closure (measured -0.9%).
+  // whose light falls steeply towards the corner, set the worst vertex (measured -6.3% with
+  // 0.6 m elements, 824 elements; -9.1% with 0.5 m); the mean is within the unshot fraction
+  // and the form factors' closure (measured -0.8%).
   EXPECT_LT(worst, 0.10) << "mean " << meanError;
   EXPECT_LT(std::fabs(meanError), 0.01);
   EXPECT_LE(s.statistics.unshotFraction(), 1e-3);
@@ -104,7 +104,8 @@ TEST(RadiosityEnergy, EmittedEqualsAbsorbedPlusUnshotPlusLostToFloatPrecision) {
 
 TEST(RadiosityEnergy, AClosedFurnaceLosesAlmostNothing) {
   const RadiositySolution s = furnace("scenes/furnace/furnace-0.8.gltf", 0.2, 0.6f);
-  // Only the form factors' closure error: their sum from a shooter over the enclosure is 1.
+  // Only the form factors' closure error: their sum from a shooter over the enclosure is 1
+  // (measured: 0.75% of the shot power lost).
   EXPECT_LT(std::fabs(s.statistics.lostPower), 0.01 * s.statistics.shotPower);
   EXPECT_GT(s.statistics.shotPower, s.statistics.emittedPower);  // light bounces: more is shot than emitted
 }
