@@ -11,8 +11,9 @@ namespace twopass {
 struct RadiositySettings {
   // Longest element edge in metres; 0: the scene's bounding diagonal / kDiagonalsPerElement.
   // The work to a given unshot fraction grows as the square of the element count (shots x
-  // vertices): diagonal / 50 took 332 s on the Cornell box (22,610 elements), / 20 14 s
-  // (3,792 elements, 4.8 cm), under load 4-7 on 2 cores (bench/RADIOSITY.md).
+  // vertices): to 1% on the Cornell box diagonal / 50 took 332 s (22,610 elements), / 20
+  // 14 s (3,792 elements, 4.8 cm), both with 4 samples for every receiver, 3.5 s with one
+  // for far receivers; under load 4-9 on 2 cores (bench/RADIOSITY.md).
   float elementSize = 0;
   static constexpr float kDiagonalsPerElement = 20;
   // Stop once the unshot power is at most this fraction of the emitted power.
