@@ -36,12 +36,10 @@ TEST(CliRadiosity, RendersAnExrWithItsMeshAndShotsInTheMetadata) {
 TEST(CliRadiosity, BadOptionsExitOneNamingTheOptionAndWriteNothing) {
   const auto dir = freshTestDir("radiosity-bad");
   writeTinyScene(dir);
+  // Out-of-range numbers are checked in-process by OptionsTable.EveryNumericRange...; these
+  // are the errors only a run shows.
   const std::pair<std::string, std::string> cases[] = {
-      {"--method radiosity --element-size 0", "--element-size"},
-      {"--method radiosity --element-size -1", "--element-size"},
-      {"--method radiosity --element-size 1e-6", "--element-size"},  // too many elements
-      {"--method radiosity --unshot 1", "--unshot"},
-      {"--method radiosity --unshot 0", "--unshot"},
+      {"--method radiosity --element-size 1e-6", "--element-size"},  // too many elements, found by the mesh
       {"--method radiosity --ambient maybe", "--ambient"},
       {"--method path --element-size 0.1", "needs --method radiosity"},
       {"--method radiosity --particles 20000", "--particles needs --method"},
