@@ -1,6 +1,7 @@
 #include "pass1_solution/solution_file.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -395,6 +396,10 @@ void readVolumes(Reader& r, Pass1Solution& s, const RenderScene& scene) {
     e.level = r.get<uint8_t>();
     s.volumePower[i] = r.vec3();
     s.volumeFlow[i] = r.vec3();
+    const bool finiteBox = std::isfinite(e.lower.x) && std::isfinite(e.lower.y) && std::isfinite(e.lower.z) &&
+                           std::isfinite(e.upper.x) && std::isfinite(e.upper.y) && std::isfinite(e.upper.z);
+    if (!finiteBox || !(e.lower.x <= e.upper.x && e.lower.y <= e.upper.y && e.lower.z <= e.upper.z))
+      r.fail("is corrupt (a volume element's box is not finite or inside out)");
     if (!(length(s.volumeFlow[i]) <= 1.001f)) r.fail("is corrupt (a volume element's light flow is longer than 1)");
     if (e.medium >= media || (e.parent != kNoIndex && e.parent >= elements.size()) ||
         (e.firstChild != kNoIndex && (e.firstChild <= i || uint64_t(e.firstChild) + 8 > elements.size())))

@@ -51,6 +51,7 @@ void measureOpenVolume(const RenderScene& scene, Pass1Solution& solution) {
         // Stratified along x so that a wall through the box is found at a steady share.
         const Vec3 u{(float(k) + rng.next1D()) / kOpenSamples, rng.next1D(), rng.next1D()};
         const Vec3 point = volumes.pointIn(e, u);
+        if (!std::isfinite(point.x) || !std::isfinite(point.y) || !std::isfinite(point.z)) continue;
         if (reachesOpenSide(scene, point, rng.next2D()) || reachesOpenSide(scene, point, rng.next2D())) ++open;
       }
       solution.volumeOpenShare[e] = std::max(float(open) / kOpenSamples, kMinOpenShare);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <iterator>
 
@@ -193,6 +194,20 @@ TEST(Pass1SolutionFileMedia, VolumeElementsAndTheirLinksRoundTrip) {
   EXPECT_EQ(summary.volumeElements, s.volumes.size());
   EXPECT_EQ(summary.statistics.absorbedInMediaPower, s.statistics.absorbedInMediaPower);
 
+  // The last volume element's box (its lower corner: 61 bytes from its end) not finite.
+  {
+    std::vector<char> raw = readBytes(file);
+    std::vector<unsigned char> broken(raw.begin() + 32, raw.end());
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(broken.data() + broken.size() - 61, &nan, 4);
+    const std::vector<unsigned char> notFinite = solutionFileAround(broken.data(), broken.size());
+    try {
+      readSolution(notFinite, "nan.tp1", scene);
+      ADD_FAILURE() << "a volume element with a NaN box was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("volume element's box"), std::string::npos) << e.what();
+    }
+  }
   // The last volume element's firstChild (4 bytes before its level, power and flow) pointing past the end.
   std::vector<char> bytes = readBytes(file);
   std::vector<unsigned char> payload(bytes.begin() + 32, bytes.end());
