@@ -389,6 +389,7 @@ void readVolumes(Reader& r, Pass1Solution& s, const RenderScene& scene) {
   elements.resize(r.count(kVolumeBytes));
   s.volumePower.resize(elements.size());
   s.volumeFlow.resize(elements.size());
+  const Bounds3 sceneBounds = scene.bounds();
   for (size_t i = 0; i < elements.size(); ++i) {
     VolumeElement& e = elements[i];
     e.lower = r.vec3(), e.upper = r.vec3();
@@ -400,6 +401,12 @@ void readVolumes(Reader& r, Pass1Solution& s, const RenderScene& scene) {
                            std::isfinite(e.upper.x) && std::isfinite(e.upper.y) && std::isfinite(e.upper.z);
     if (!finiteBox || !(e.lower.x <= e.upper.x && e.lower.y <= e.upper.y && e.lower.z <= e.upper.z))
       r.fail("is corrupt (a volume element's box is not finite or inside out)");
+    // Pass 1 builds every box inside the scene's bounds (volume_elements.h).
+    const Vec3 pad = sceneBounds.diagonal() * 0.01f + Vec3(1e-3f);
+    const Vec3 low = sceneBounds.lower - pad, high = sceneBounds.upper + pad;
+    if (!(e.lower.x >= low.x && e.lower.y >= low.y && e.lower.z >= low.z && e.upper.x <= high.x &&
+          e.upper.y <= high.y && e.upper.z <= high.z))
+      r.fail("is corrupt (a volume element's box lies outside the scene)");
     if (!(length(s.volumeFlow[i]) <= 1.001f)) r.fail("is corrupt (a volume element's light flow is longer than 1)");
     if (e.medium >= media || (e.parent != kNoIndex && e.parent >= elements.size()) ||
         (e.firstChild != kNoIndex && (e.firstChild <= i || uint64_t(e.firstChild) + 8 > elements.size())))

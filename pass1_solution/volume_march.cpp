@@ -51,7 +51,8 @@ void measureOpenVolume(const RenderScene& scene, Pass1Solution& solution) {
         // Stratified along x so that a wall through the box is found at a steady share.
         const Vec3 u{(float(k) + rng.next1D()) / kOpenSamples, rng.next1D(), rng.next1D()};
         const Vec3 point = volumes.pointIn(e, u);
-        if (!std::isfinite(point.x) || !std::isfinite(point.y) || !std::isfinite(point.z)) continue;
+        // Embree takes ray origins within about 1e18 only (a corrupt box is refused on load).
+        if (!(std::fabs(point.x) < 1e17f && std::fabs(point.y) < 1e17f && std::fabs(point.z) < 1e17f)) continue;
         if (reachesOpenSide(scene, point, rng.next2D()) || reachesOpenSide(scene, point, rng.next2D())) ++open;
       }
       solution.volumeOpenShare[e] = std::max(float(open) / kOpenSamples, kMinOpenShare);
