@@ -158,17 +158,14 @@ double VolumeState::pushPull(Pass1Solution& solution, bool regular, float keep, 
 
 void VolumeState::storeFlow(Pass1Solution& solution) const {
   solution.volumeFlow.resize(solution.volumes.size());
-  for (size_t e = 0; e < solution.volumeFlow.size(); ++e)
-    solution.volumeFlow[e] = e < luminanceSum_.size() && luminanceSum_[e] > 0.0f ? directionSum_[e] / luminanceSum_[e]
-                                                                                 : Vec3(0.0f);
+  for (size_t e = 0; e < solution.volumeFlow.size(); ++e) solution.volumeFlow[e] = meanFlow(e);
 }
 
 void VolumeState::appendSources(const Pass1Solution& solution, std::vector<ShootingSource>& sources,
                                 double& total) {
   const auto& elements = solution.volumes.elements();
   flow_.resize(elements.size());
-  for (uint32_t e = 0; e < elements.size(); ++e)
-    flow_[e] = luminanceSum_[e] > 0.0f ? directionSum_[e] / luminanceSum_[e] : Vec3(0.0f);
+  for (uint32_t e = 0; e < elements.size(); ++e) flow_[e] = meanFlow(e);
   for (uint32_t e = 0; e < elements.size(); ++e) {
     if (!elements[e].isLeaf()) continue;
     const float weight = sumComponents(unshot_[e]);

@@ -51,6 +51,10 @@ class VolumeState {
   const std::vector<Vec3>& anchors() const { return anchors_; }
   // The mean direction of the light each element received, into solution.volumeFlow.
   void storeFlow(Pass1Solution& solution) const;
+  // The mean direction of travel of what element e received (zero before any deposit).
+  Vec3 meanFlow(size_t e) const {
+    return e < luminanceSum_.size() && luminanceSum_[e] > 0.0f ? directionSum_[e] / luminanceSum_[e] : Vec3(0.0f);
+  }
   const std::vector<Rgb>& unshot() const { return unshot_; }
 
  private:

@@ -92,14 +92,7 @@ void GatherMixture::sourcesAt(ElementId leaf, GatherSources& out) const {
     total += record.weight;
     id = record.up;
   }
-  double running = 0;
-  for (int i = 0; i < out.count; ++i) {
-    GatherSources::Receiver& r = out.receivers[size_t(i)];
-    r.probability = float(r.probability / total);
-    running += r.probability;
-    r.cdf = float(running);
-  }
-  if (out.count > 0) out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+  normalizeChain(out.receivers.data(), out.count, total);
 }
 
 GatherMixture::ChainHeads GatherMixture::chainHeads() const {

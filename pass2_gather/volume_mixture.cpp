@@ -139,14 +139,7 @@ void VolumeMixture::sourcesAt(ElementId volumeLeaf, VolumeSources& out) const {
     total += r.weight;
     id = r.up;
   }
-  double running = 0;
-  for (int i = 0; i < out.count; ++i) {
-    VolumeSources::Receiver& r = out.receivers[size_t(i)];
-    r.probability = float(r.probability / total);
-    running += r.probability;
-    r.cdf = float(running);
-  }
-  if (out.count > 0) out.receivers[size_t(out.count - 1)].cdf = 1.0f;
+  normalizeChain(out.receivers.data(), out.count, total);
 }
 
 VolumeMixture::ChainHeads VolumeMixture::chainHeads() const {

@@ -45,6 +45,20 @@ namespace twopass {
 
 class GatherMixture;
 
+// The receivers of a chain, their weights in `probability`, made into probabilities and a cdf
+// (the last exactly 1): the surface and volume mixtures' chains alike.
+template <typename Receiver>
+void normalizeChain(Receiver* receivers, int count, double totalWeight) {
+  double running = 0;
+  for (int i = 0; i < count; ++i) {
+    Receiver& r = receivers[i];
+    r.probability = float(r.probability / totalWeight);
+    running += r.probability;
+    r.cdf = float(running);
+  }
+  if (count > 0) receivers[count - 1].cdf = 1.0f;
+}
+
 // One usable link at a volume receiver.
 struct VolumeMixtureEntry {
   ElementId source;       // surface element, cluster or volume element
