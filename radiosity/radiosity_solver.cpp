@@ -78,7 +78,7 @@ Rgb RadiositySolution::vertexRadiosity(uint32_t element, int k, int side) const 
 }
 
 RadiositySolver::RadiositySolver(const RenderScene& scene, const RadiositySettings& settings)
-    : scene_(scene), settings_(settings), solution_{buildMesh(scene, settings), {}, {}, {}, {}} {
+    : scene_(scene), settings_(settings), solution_{buildMesh(scene, settings), {}, {}, {}, {}}, lights_(scene) {
   const auto start = Clock::now();
   for (const Material& m : scene.description().materials) hasBoundaries_ |= m.isIndexMatchedBoundary();
   const std::vector<RadiosityElement>& elements = solution_.mesh.elements();
@@ -113,6 +113,12 @@ RadiositySolver::RadiositySolver(const RenderScene& scene, const RadiositySettin
         next_ = uint32_t(2 * e + side);
       }
     }
+  for (uint32_t light = 0; light < lights_.lightCount(); ++light) {
+    const LightInfo& info = lights_.lights()[light];
+    if (info.kind == LightKind::Triangle || isBlack(info.power)) continue;
+    unshotLights_.emplace_back(light, info.power);
+    stats.emittedPower += sumComponents(info.power);
+  }
   stats.unshotPower = stats.emittedPower;
   stats.bytes = solution_.mesh.bytes() +
                 (solution_.irradiance.capacity() + newIrradiance_.capacity() + solution_.unshot.capacity()) * sizeof(Rgb) +
@@ -121,7 +127,17 @@ RadiositySolver::RadiositySolver(const RenderScene& scene, const RadiositySettin
 }
 
 float RadiositySolver::largestUnshot() const {
+  if (const std::optional<size_t> light = nextLight()) return sumComponents(unshotLights_[*light].second);
   return solution_.unshot.empty() ? 0.0f : sumComponents(solution_.unshot[next_]);
+}
+
+std::optional<size_t> RadiositySolver::nextLight() const {
+  std::optional<size_t> best;
+  for (size_t i = 0; i < unshotLights_.size(); ++i)
+    if (!best || sumComponents(unshotLights_[i].second) > sumComponents(unshotLights_[*best].second)) best = i;
+  const float elementBest = solution_.unshot.empty() ? 0.0f : sumComponents(solution_.unshot[next_]);
+  if (best && sumComponents(unshotLights_[*best].second) >= elementBest) return best;
+  return std::nullopt;
 }
 
 bool RadiositySolver::visible(Vec3 from, Vec3 fromNormal, Vec3 to, Vec3 toNormal) const {
@@ -207,18 +223,54 @@ void RadiositySolver::receiverIrradiance(uint32_t shooter, uint8_t side, Rgb uns
   solution_.statistics.rays += rays;
 }
 
+// Each vertex's irradiance from a punctual light: one shadow ray, on the side facing it.
+void RadiositySolver::lightIrradiance(uint32_t light) {
+  const std::vector<Vec3>& positions = receivePoints_;
+  const std::vector<Vec3>& normals = solution_.mesh.vertexNormals();
+  std::vector<Rgb>& out = newIrradiance_;
+  const uint64_t rays = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, positions.size(), 256), uint64_t(0),
+      [&](const tbb::blocked_range<size_t>& range, uint64_t count) {
+        for (size_t v = range.begin(); v != range.end(); ++v) {
+          out[2 * v] = out[2 * v + 1] = Rgb(0.0f);
+          const DirectLightSample s = lights_.sampleDirectFrom(light, positions[v], Vec2{0.5f, 0.5f});
+          const float cosReceiver = dot(normals[v], s.direction);
+          if (isBlack(s.radiance) || cosReceiver == 0 || !std::isfinite(cosReceiver)) continue;
+          const int side = cosReceiver > 0 ? 0 : 1;
+          ++count;
+          if (!visible(positions[v], side ? -normals[v] : normals[v], s.position, Vec3(0.0f))) continue;
+          out[2 * v + size_t(side)] = s.radiance * std::fabs(cosReceiver);
+        }
+        return count;
+      },
+      [](uint64_t x, uint64_t y) { return x + y; });
+  solution_.statistics.rays += rays;
+}
+
 std::optional<RadiosityShot> RadiositySolver::shootNext() {
   RadiosityStatistics& stats = solution_.statistics;
-  if (solution_.unshot.empty() || !(sumComponents(solution_.unshot[next_]) > 0)) return std::nullopt;
   RadiosityShot shot;
   shot.index = stats.shots;
-  shot.element = next_ / 2;
-  shot.side = uint8_t(next_ % 2);
-  shot.power = solution_.unshot[next_];
-  const std::vector<RadiosityElement>& elements = solution_.mesh.elements();
-  receiverIrradiance(shot.element, shot.side, shot.power / elements[shot.element].area, shot.index);
-  solution_.unshot[next_] = Rgb(0.0f);
+  if (const std::optional<size_t> light = nextLight()) {
+    shot.light = int32_t(unshotLights_[*light].first);
+    shot.power = unshotLights_[*light].second;
+    lightIrradiance(unshotLights_[*light].first);
+    unshotLights_.erase(unshotLights_.begin() + std::ptrdiff_t(*light));
+  } else {
+    if (solution_.unshot.empty() || !(sumComponents(solution_.unshot[next_]) > 0)) return std::nullopt;
+    shot.element = next_ / 2;
+    shot.side = uint8_t(next_ % 2);
+    shot.power = solution_.unshot[next_];
+    receiverIrradiance(shot.element, shot.side, shot.power / solution_.mesh.elements()[shot.element].area, shot.index);
+    solution_.unshot[next_] = Rgb(0.0f);
+  }
+  distribute(shot);
+  return shot;
+}
 
+void RadiositySolver::distribute(RadiosityShot& shot) {
+  RadiosityStatistics& stats = solution_.statistics;
+  const std::vector<RadiosityElement>& elements = solution_.mesh.elements();
   // Serially in element order: the new light of each element side, the totals, the next shooter.
   double received = 0, absorbed = 0, unshotTotal = 0;
   float best = 0;
@@ -246,6 +298,7 @@ std::optional<RadiosityShot> RadiositySolver::shootNext() {
     }
   }
   for (size_t i = 0; i < newIrradiance_.size(); ++i) solution_.irradiance[i] += newIrradiance_[i];
+  for (const auto& light : unshotLights_) unshotTotal += sumComponents(light.second);
   next_ = bestSide;
   shot.receivedPower = received;
   stats.absorbedPower += absorbed;
@@ -253,7 +306,6 @@ std::optional<RadiosityShot> RadiositySolver::shootNext() {
   stats.shotPower += sumComponents(shot.power);
   stats.unshotPower = unshotTotal;
   ++stats.shots;
-  return shot;
 }
 
 RadiositySolution solveRadiosity(const RenderScene& scene, const RadiositySettings& settings,

@@ -12,6 +12,11 @@
 // mean of its vertices' new irradiance; of that it keeps albedo x as unshot power and absorbs
 // the rest.
 //
+// Punctual lights (point, spot, directional) are shooters too, as the lecture's point sources:
+// each shoots its whole power once, when it holds the largest unshot power, to every vertex
+// by one shadow ray (irradiance I cos / r^2, or E cos for the sun); what misses the mesh is
+// lost (a directional light's power is its irradiance over the scene's cross-section).
+//
 // The shooter is found by a scan over all element sides after each shot, in the same serial
 // loop that adds each element's new light: every shot changes every receiver's unshot power,
 // so a heap would need one update per element per shot (O(E log E)) where the scan is O(E),
@@ -25,6 +30,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "core/cancel.h"
@@ -32,6 +38,7 @@
 #include "core/progress.h"
 #include "radiosity/radiosity_mesh.h"
 #include "radiosity/radiosity_settings.h"
+#include "scene/light_sampler.h"
 #include "scene/render_scene.h"
 
 namespace twopass {
@@ -74,6 +81,7 @@ struct RadiositySolution {
 
 struct RadiosityShot {
   uint64_t index = 0;  // 0 for the first shot
+  int32_t light = -1;  // a punctual light's index in LightSampler::lights(); -1: an element side shot
   uint32_t element = 0;
   uint8_t side = 0;
   Rgb power{0.0f};        // the unshot power it shot
@@ -87,8 +95,10 @@ class RadiositySolver {
   RadiositySolver(const RenderScene& scene, const RadiositySettings& settings);
   // One shot from the element side of largest unshot power; nullopt once none is left.
   std::optional<RadiosityShot> shootNext();
-  // The largest unshot power (sum of RGB) of any element side, and which (the next shooter).
+  // The largest unshot power (sum of RGB) of any element side or punctual light (the next shooter).
   float largestUnshot() const;
+  // The punctual lights not shot yet, with their power (LightSampler::lights() indices).
+  const std::vector<std::pair<uint32_t, Rgb>>& unshotLights() const { return unshotLights_; }
   const RadiositySolution& solution() const { return solution_; }
   RadiosityStatistics& statistics() { return solution_.statistics; }  // for the solve's stopping and timing
   RadiositySolution take() { return std::move(solution_); }
@@ -96,6 +106,11 @@ class RadiositySolver {
  private:
   bool visible(Vec3 from, Vec3 fromNormal, Vec3 to, Vec3 toNormal) const;
   void receiverIrradiance(uint32_t shooter, uint8_t side, Rgb unshotRadiosity, uint64_t shot);
+  void lightIrradiance(uint32_t light);
+  // Adds the shot's new irradiance to the elements and finds the next shooter.
+  void distribute(RadiosityShot& shot);
+  // The unshot light of largest power, if it outweighs the best element side.
+  std::optional<size_t> nextLight() const;
 
   const RenderScene& scene_;
   RadiositySettings settings_;
@@ -104,6 +119,8 @@ class RadiositySolver {
   std::vector<Rgb> newIrradiance_;  // per vertex side, of the current shot
   std::vector<Vec3> receivePoints_; // per vertex: where it receives (see above)
   uint32_t next_ = 0;               // the element side (2 e + side) to shoot next
+  LightSampler lights_;
+  std::vector<std::pair<uint32_t, Rgb>> unshotLights_;  // punctual lights not shot yet
 };
 
 using RadiosityShotCallback = std::function<void(const RadiositySolver&, const RadiosityShot&)>;

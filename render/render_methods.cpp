@@ -175,10 +175,6 @@ FrameResult renderRadiosityFrame(MethodContext& c) {
     settings.unshotFraction = c.request.radiosity.unshotFraction.value_or(settings.unshotFraction);
     settings.seed = c.request.seed;
     settings.timeBudgetSeconds = budget * kRadiositySolveShare;
-    if (!c.scene.description().lights.empty())
-      c.observer.warning("radiosity shoots from emitting surfaces only: the scene's " +
-                         std::to_string(c.scene.description().lights.size()) +
-                         " punctual light(s) are ignored (--method path, final, guided or firstpass light them)");
     const RadiositySolution& solution =
         c.shared.radiosity.emplace(solveRadiosity(c.scene, settings, c.observer.progress(), &c.cancel));
     const RadiosityStatistics& s = solution.statistics;

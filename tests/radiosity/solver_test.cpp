@@ -129,6 +129,87 @@ TEST(RadiosityOrder, EachShooterHoldsTheLargestUnshotPowerWhenItIsPicked) {
   }
 }
 
+// A point light of intensity I at height h over the centre of a black 2a x 2a floor.
+SceneDescription pointLightOverFloor(float intensity, float a, float h) {
+  SceneDescription d;
+  const uint32_t black = addMaterial(d, diffuse(Rgb(0.0f)));
+  addQuad(d, {-a, 0, -a}, {-a, 0, a}, {a, 0, a}, {a, 0, -a}, black, "floor");  // faces +y
+  PunctualLight bulb;
+  bulb.name = "bulb";
+  bulb.kind = PunctualKind::Point;
+  bulb.position = {0, h, 0};
+  bulb.intensity = Rgb(intensity);
+  d.lights.push_back(bulb);
+  return d;
+}
+
+TEST(RadiosityPunctual, APointLightGivesEveryVertexICosOverRSquaredAndTheFloorItsSolidAngle) {
+  const float intensity = 2, a = 1, h = 1;
+  const RenderScene scene(pointLightOverFloor(intensity, a, h));
+  RadiositySettings settings;
+  settings.elementSize = 0.1f;
+  settings.unshotFraction = 1e-9;
+  const RadiositySolution s = solveRadiosity(scene, settings);
+  ASSERT_EQ(s.statistics.shots, 1u);  // the bulb; the black floor keeps nothing to shoot
+  // Inside the floor's mesh a vertex receives at itself: E = I h / r^3 exactly.
+  const std::vector<Vec3>& positions = s.mesh.positions();
+  size_t checked = 0;
+  for (size_t v = 0; v < positions.size(); ++v) {
+    const Vec3 p = positions[v];
+    if (std::fabs(p.x) > a - 1e-3f || std::fabs(p.z) > a - 1e-3f) continue;
+    const float r = length(Vec3{0, h, 0} - p);
+    EXPECT_NEAR(s.irradiance[2 * v].y, intensity * h / (r * r * r), 1e-5f) << v;
+    EXPECT_EQ(s.irradiance[2 * v + 1].y, 0.0f);  // the back side sees nothing
+    ++checked;
+  }
+  EXPECT_GT(checked, 300u);
+  // The floor receives I x its solid angle, 4 asin(a^2 / (a^2 + h^2)) = 2 pi / 3; the rest
+  // of the bulb's 4 pi I is lost. Measured +0.10% (the mean of vertex values per element).
+  const double exact = 3 * intensity * 4 * std::asin(a * a / (a * a + h * h));
+  EXPECT_NEAR(s.statistics.absorbedPower, exact, 0.005 * exact);
+  EXPECT_NEAR(s.statistics.emittedPower, 3 * intensity * 4 * kPi, 1e-4 * s.statistics.emittedPower);
+  EXPECT_NEAR(s.statistics.absorbedPower + s.statistics.lostPower, s.statistics.emittedPower,
+              1e-5 * s.statistics.emittedPower);
+}
+
+TEST(RadiosityPunctual, ALightIsShotOnceWhenItHoldsTheLargestUnshotPower) {
+  // The Cornell box's lamp and a spot light under its ceiling, shining down.
+  SceneDescription d = libraryScene("scenes/cornell-box/cornell-box.gltf");
+  PunctualLight spot;
+  spot.name = "spot";
+  spot.kind = PunctualKind::Spot;
+  spot.position = {0.278f, 0.5f, 0.278f};
+  spot.direction = {0, -1, 0};
+  spot.intensity = Rgb(0.5f);
+  spot.outerConeAngle = 0.5f;
+  d.lights.push_back(spot);
+  const RenderScene scene(std::move(d));
+  RadiositySettings settings;
+  settings.elementSize = 0.1f;
+  RadiositySolver solver(scene, settings);
+  ASSERT_EQ(solver.unshotLights().size(), 1u);
+  const float spotPower = sumComponents(solver.unshotLights()[0].second);
+  bool spotShot = false;
+  for (int shot = 0; shot < 40; ++shot) {
+    float largest = 0;
+    for (const Rgb& u : solver.solution().unshot) largest = std::max(largest, sumComponents(u));
+    if (!solver.unshotLights().empty()) largest = std::max(largest, spotPower);
+    ASSERT_EQ(solver.largestUnshot(), largest);
+    const std::optional<RadiosityShot> s = solver.shootNext();
+    ASSERT_TRUE(s);
+    EXPECT_EQ(sumComponents(s->power), largest) << "shot " << shot;
+    if (s->light >= 0) {
+      EXPECT_FALSE(spotShot);
+      spotShot = true;
+      EXPECT_EQ(sumComponents(s->power), spotPower);
+    }
+  }
+  EXPECT_TRUE(spotShot);
+  EXPECT_TRUE(solver.unshotLights().empty());
+  const RadiosityStatistics& st = solver.solution().statistics;
+  EXPECT_NEAR(st.absorbedPower + st.unshotPower + st.lostPower, st.emittedPower, 1e-5 * st.emittedPower);
+}
+
 TEST(RadiosityDeterminism, OneAndTwoThreadsGiveBitIdenticalSolutions) {
   const RenderScene scene(libraryScene("scenes/cornell-box/cornell-box.gltf"));
   RadiositySettings settings;
