@@ -24,7 +24,7 @@ namespace twopass::bench {
 namespace fs = std::filesystem;
 namespace IBA = OIIO::ImageBufAlgo;
 
-inline const char* const kMethods[] = {"firstpass", "final", "guided", "path", "radiosity"};
+inline const char* const kMethods[] = {"firstpass", "final", "guided", "path", "radiosity", "photonmap"};
 inline const std::string kFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 struct Measurement {
@@ -47,7 +47,8 @@ inline const std::map<std::string, Colour> kMethodColours = {{"firstpass", {0.55
                                                      {"final", {0.85f, 0.15f, 0.1f}},
                                                      {"guided", {0.1f, 0.55f, 0.15f}},
                                                      {"path", {0.1f, 0.3f, 0.85f}},
-                                                     {"radiosity", {0.85f, 0.55f, 0.05f}}};
+                                                     {"radiosity", {0.85f, 0.55f, 0.05f}},
+                                                     {"photonmap", {0.55f, 0.2f, 0.75f}}};
 
 inline bool drawText(OIIO::ImageBuf& buf, int x, int y, const std::string& text, int size, Colour colour,
               IBA::TextAlignX align = IBA::TextAlignX::Left) {
@@ -164,21 +165,31 @@ inline std::vector<uint8_t> errorFalseColour(const RenderedImage& image, const R
   return out;
 }
 
-inline void drawSheet(const std::vector<std::pair<std::string, std::vector<uint8_t>>>& panels, int w, int h,
-               const fs::path& path) {
+// One sheet panel: a label and w x h sRGB pixels; an empty panel leaves its place blank.
+using SheetPanel = std::pair<std::string, std::vector<uint8_t>>;
+
+// Rows of panels, each row left-aligned (a comparison sheet: images above, their errors below).
+inline void drawSheet(const std::vector<std::vector<SheetPanel>>& rows, int w, int h, const fs::path& path) {
   const int scale = std::max(1, 320 / w), pw = w * scale, ph = h * scale, gap = 6, labelH = 28;
-  OIIO::ImageBuf sheet(OIIO::ImageSpec(int(panels.size()) * (pw + gap) + gap, ph + labelH + gap, 3, OIIO::TypeDesc::UINT8));
+  size_t columns = 0;
+  for (const auto& row : rows) columns = std::max(columns, row.size());
+  const int rowH = ph + labelH + gap;
+  OIIO::ImageBuf sheet(OIIO::ImageSpec(int(columns) * (pw + gap) + gap, int(rows.size()) * rowH + gap, 3,
+                                       OIIO::TypeDesc::UINT8));
   IBA::fill(sheet, {1.0f, 1.0f, 1.0f});
-  for (size_t i = 0; i < panels.size(); ++i) {
-    const int x0 = gap + int(i) * (pw + gap);
-    for (int y = 0; y < ph; ++y)
-      for (int x = 0; x < pw; ++x) {
-        const uint8_t* rgb = &panels[i].second[(size_t(y / scale) * w + x / scale) * 3];
-        const float value[3] = {rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f};
-        sheet.setpixel(x0 + x, gap + y, value);
-      }
-    drawText(sheet, x0 + pw / 2, gap + ph + 20, panels[i].first, 15, {0.1f, 0.1f, 0.1f}, IBA::TextAlignX::Center);
-  }
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (size_t i = 0; i < rows[r].size(); ++i) {
+      const SheetPanel& panel = rows[r][i];
+      if (panel.second.empty()) continue;
+      const int x0 = gap + int(i) * (pw + gap), y0 = gap + int(r) * rowH;
+      for (int y = 0; y < ph; ++y)
+        for (int x = 0; x < pw; ++x) {
+          const uint8_t* rgb = &panel.second[(size_t(y / scale) * w + x / scale) * 3];
+          const float value[3] = {rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f};
+          sheet.setpixel(x0 + x, y0 + y, value);
+        }
+      drawText(sheet, x0 + pw / 2, y0 + ph + 20, panel.first, 15, {0.1f, 0.1f, 0.1f}, IBA::TextAlignX::Center);
+    }
   writePng(sheet, path);
 }
 

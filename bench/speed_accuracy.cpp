@@ -1,7 +1,8 @@
 // Speed against accuracy: renders one view with every method (firstpass, final, guided, path)
 // at a series of wall-clock budgets, compares each image with a converged path-traced
 // reference, and writes <name>.csv, <name>-chart.png (relative MSE against wall time, log-log,
-// one curve per method) and <name>-sheet.png (first pass | final | reference | error of final).
+// one curve per method) and <name>-sheet.png (the reference and every method's image but path's
+// at the largest budget, their errors below them).
 //
 //   build-chart/speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]
 //       [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]
@@ -289,7 +290,8 @@ int run(int argc, char** argv) {
   fs::create_directories(options.outDir);
 
   std::vector<Measurement> results;
-  RenderedImage sheetFirstPass, sheetFinal;
+  // The sheet's images: every method's but the path tracer's, at the largest budget.
+  std::map<std::string, RenderedImage> sheetImages;
   double sheetBudget = 0;
   std::printf("%-9s %8s %8s %8s %6s %10s %10s %10s\n", "method", "budget_s", "wall_s", "pass1_s", "spp", "rel_mse",
               "rmse", "rel_bias");
@@ -320,10 +322,9 @@ int run(int argc, char** argv) {
         std::printf("%-9s %8.2f mean of %d: relative MSE %.3e +- %.1e\n", m.method.c_str(), budget, m.seeds,
                     m.error.relativeMse, m.relativeMseStdErr);
       results.push_back(m);
-      // The sheet shows the largest budget's images.
-      if (budget >= sheetBudget && m.method == "firstpass") sheetFirstPass = std::move(images[i]), sheetBudget = budget;
-      if (budget >= sheetBudget && m.method == "final") sheetFinal = std::move(images[i]), sheetBudget = budget;
+      if (budget >= sheetBudget && m.method != "path") sheetImages[m.method] = std::move(images[i]);
     }
+    sheetBudget = std::max(sheetBudget, budget);
   }
 
   const fs::path csv = options.outDir / (options.name + ".csv");
@@ -351,14 +352,18 @@ int run(int argc, char** argv) {
   const std::string title = options.name + ", " + std::to_string(options.width) + "x" +
                             std::to_string(options.height);
   drawChart(results, title, options.outDir / (options.name + "-chart.png"));
-  // Panels of methods left out by --methods are left out of the sheet too.
+  // The reference, then each method of --methods but path (in --methods' order) with its
+  // error below it.
   const std::string b = shortNumber(sheetBudget) + " s";
-  std::vector<std::pair<std::string, std::vector<uint8_t>>> panels;
-  if (sheetFirstPass.width > 0) panels.push_back({"first pass, " + b, encodeForDisplay(sheetFirstPass, {})});
-  if (sheetFinal.width > 0) panels.push_back({"final, " + b, encodeForDisplay(sheetFinal, {})});
-  panels.push_back({"reference", encodeForDisplay(reference, {})});
-  if (sheetFinal.width > 0) panels.push_back({"|final - ref| / ref, 1e-3..1", errorFalseColour(sheetFinal, reference)});
-  drawSheet(panels, options.width, options.height, options.outDir / (options.name + "-sheet.png"));
+  std::vector<SheetPanel> images{{"reference", encodeForDisplay(reference, {})}};
+  std::vector<SheetPanel> errors{{"", {}}};
+  for (const std::string& method : options.methods) {
+    const auto image = sheetImages.find(method);
+    if (image == sheetImages.end()) continue;
+    images.push_back({method + ", " + b, encodeForDisplay(image->second, {})});
+    errors.push_back({"|" + method + " - ref| / ref, 1e-3..1", errorFalseColour(image->second, reference)});
+  }
+  drawSheet({images, errors}, options.width, options.height, options.outDir / (options.name + "-sheet.png"));
   std::cerr << "wrote " << csv.string() << ", " << options.name << "-chart.png, " << options.name << "-sheet.png\n";
   return 0;
 }
