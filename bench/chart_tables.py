@@ -90,6 +90,26 @@ def reference_noise_table(rows, path, methods, reference_spp):
         print(f"| {budget:g} | " + " | ".join(cells) + " |")
 
 
+def baseline_table(rows):
+    """Baseline / final relative MSE at equal budget, and the biases (issue 27's target)."""
+    baselines = [m for m in ("radiosity", "photonmap") if any(r["method"] == m for r in rows)]
+    final = {float(r["budget_s"]): r for r in rows if r["method"] == "final"}
+    if not baselines or not final:
+        return
+    print()
+    print("| budget s |" + "".join(f" {m} / final, rel. MSE |" for m in baselines) + " final bias |" +
+          "".join(f" {m} bias |" for m in baselines))
+    print("|---:|" + "---:|" * (2 * len(baselines) + 1))
+    for budget in sorted(final):
+        ratios, biases = [], []
+        for m in baselines:
+            point = next((r for r in rows if r["method"] == m and float(r["budget_s"]) == budget), None)
+            ratios.append(f"{float(point['rel_mse']) / float(final[budget]['rel_mse']):.1f}x" if point else "-")
+            biases.append(f"{100 * float(point['mean_rel_bias']):+.2f}%" if point else "-")
+        final_bias = f"{100 * float(final[budget]['mean_rel_bias']):+.2f}%"
+        print(f"| {budget:g} | " + " | ".join(ratios) + f" | {final_bias} | " + " | ".join(biases) + " |")
+
+
 def main():
     args = sys.argv[1:]
     reference_spp = 0
@@ -109,6 +129,7 @@ def main():
         print(f"| {r['method']} | {float(r['budget_s']):g} | {float(r['wall_s']):.2f} | {float(r['pass1_s']):.2f} | "
               f"{particles(r['pass1_particles'])} | {r['spp']} | {mse_cell(r)} | "
               f"{number(float(r['rmse']))} | {100 * float(r['mean_rel_bias']):+.2f}% |")
+    baseline_table(rows)
     path = {float(r["budget_s"]): r for r in rows if r["method"] == "path"}
     path_points = [(float(r["wall_s"]), float(r["rel_mse"])) for r in path.values()]
     methods = [m for m in ("final", "guided") if any(r["method"] == m for r in rows)]
