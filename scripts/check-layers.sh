@@ -14,7 +14,8 @@ declare -A allowed=(
   [firstpass_image]="$base image pass1_solution firstpass_image"
   [pass2_gather]="$base image pass1_solution pass2_gather" [path_tracer]="$base image path_tracer"
   [radiosity]="$base image radiosity"
-  [render]="$passes radiosity render" [cli]="$passes render report cli" [bench]="$passes radiosity render bench"
+  [photonmap]="$base image photonmap"
+  [render]="$passes radiosity photonmap render" [cli]="$passes render report cli" [bench]="$passes radiosity photonmap render bench"
 )
 
 violations=0

@@ -13,12 +13,14 @@ packages=(
   build-essential cmake ninja-build pkg-config git python3
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
-  libtinygltf-dev nlohmann-json3-dev libstb-dev zlib1g-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev zlib1g-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
   slurm-wlm munge
   chromium chromium-driver
 )
+# libnanoflann-dev: the kd-tree of the photon maps (photonmap/, header-only; k nearest
+# neighbours within a radius, what Jensen's radiance estimate asks for).
 # fonts-dejavu-core: the labels of the benchmark charts (OIIO's render_text).
 # slurm-wlm, munge: the farm test starts a one-node Slurm cluster of its own (tests/farm/).
 # zlib1g-dev: gzip for the images inside the page of `twopass report` (already there under

@@ -27,6 +27,8 @@ twopass_test_suite(firstpass twopass_firstpass twopass_pass1 twopass_gltf)
 twopass_test_suite(pass2 twopass_pass2 twopass_pass1 twopass_firstpass twopass_path_tracer twopass_gltf)
 # Classic progressive-refinement radiosity, the lecture's baseline.
 twopass_test_suite(radiosity twopass_radiosity twopass_gltf)
+# Jensen's photon mapping, the other baseline (its caustic reference: the path tracer's).
+twopass_test_suite(photonmap twopass_photonmap twopass_path_tracer twopass_gltf)
 # The scene library: every file of scenes/ loads, is lit and renders (scenes/manifest.json).
 twopass_test_suite(scenes twopass_path_tracer twopass_pass1 twopass_firstpass twopass_pass2 twopass_gltf)
 # The comparison page's pieces (LUT, half floats, gzip, base64) and its assembly.
