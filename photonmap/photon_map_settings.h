@@ -20,8 +20,9 @@ struct PhotonMapSettings {
   // The caustic pass stops after emitting this many times causticPhotons even if the map is
   // not full (scenes where little light reaches glass or mirrors).
   static constexpr uint64_t kCausticEmissionFactor = 40;
-  // Nearest photons per radiance estimate, within maxRadius.
-  int neighbours = 50;
+  // Nearest photons per radiance estimate, within maxRadius. At equal time on the Cornell box
+  // 10 and 20 measured alike, 50 twice their error (the queries cost the samples).
+  int neighbours = 20;
   // Metres; 0: the scene's bounding diagonal / kDiagonalsPerRadius.
   float maxRadius = 0;
   static constexpr float kDiagonalsPerRadius = 25;

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/rng.h"
+#include "core/pixel_sampler.h"
 #include "materials/bsdf.h"
 #include "scene/camera_rays.h"
 
@@ -27,8 +27,9 @@ class PhotonMapWorker final : public PixelWorker {
 
   FilmSample trace(int x, int y, uint32_t sampleIndex) const override {
     const uint64_t pixel = uint64_t(y) * uint64_t(settings_.width) + uint64_t(x);
-    RandomStream rng(settings_.seed, pixel, uint64_t(sampleIndex));
-    const Vec2 jitter = rng.next2D();
+    // Stratified over the pixel's samples (Sobol sets): film, light and gather directions.
+    PixelSampler sampler(settings_.seed, pixel, sampleIndex);
+    const Vec2 jitter = sampler.next2D();
     Ray ray = camera_.generateRay(float(x) + jitter.x, float(y) + jitter.y);
     FilmSample sample;
     LightParts parts;
@@ -50,9 +51,9 @@ class PhotonMapWorker final : public PixelWorker {
       if (depth >= settings_.maxDepth) break;
       const Rgb baseColor = scene_.baseColor(point);
       const Bsdf bsdf(material.kind, baseColor, material.ior, point.shadingNormal, point.geometricNormal);
-      const float uLobe = rng.next1D();
-      const Vec2 uDirection = rng.next2D();
       if (bsdf.isSpecular()) {
+        const float uLobe = sampler.next2D().x;
+        const Vec2 uDirection = sampler.next2D();
         const std::optional<BsdfSample> s = bsdf.sample(wo, uLobe, uDirection, TransportMode::Radiance);
         if (!s) break;
         throughput *= s->weight;
@@ -61,7 +62,7 @@ class PhotonMapWorker final : public PixelWorker {
         continue;
       }
       albedo = baseColor;
-      shadeDiffuse(point, bsdf, baseColor, wo, throughput, rng, parts, sample.rays);
+      shadeDiffuse(point, bsdf, baseColor, wo, throughput, sampler, parts, sample.rays);
       break;
     }
     sample.radiance += parts.direct + parts.caustic + parts.indirect;
@@ -91,13 +92,13 @@ class PhotonMapWorker final : public PixelWorker {
   }
 
   void shadeDiffuse(const SurfacePoint& point, const Bsdf& bsdf, Rgb baseColor, Vec3 wo, Rgb throughput,
-                    RandomStream& rng, LightParts& parts, uint32_t& rays) const {
+                    PixelSampler& sampler, LightParts& parts, uint32_t& rays) const {
     const PhotonMapSettings& s = maps_.settings;
     const Vec3 facing = dot(point.shadingNormal, wo) >= 0.0f ? point.shadingNormal : -point.shadingNormal;
     const Vec3 origin = scene_.spawnRayOrigin(point, wo);
     // Direct light: one light sample (emission reached by gather rays is not counted).
-    const float uLight = rng.next1D();
-    const Vec2 uLightPoint = rng.next2D();
+    const float uLight = sampler.next2D().x;
+    const Vec2 uLightPoint = sampler.next2D();
     if (lights_.lightCount() > 0) {
       const DirectLightSample light = lights_.sampleDirect(origin, uLight, uLightPoint);
       if (light.pdf > 0.0f && !isBlack(light.radiance)) {
@@ -116,9 +117,7 @@ class PhotonMapWorker final : public PixelWorker {
     // Indirect light: the final gather.
     const float share = 1.0f / float(settings_.gatherRays);
     for (int g = 0; g < settings_.gatherRays; ++g) {
-      const float uLobe = rng.next1D();
-      const Vec2 u = rng.next2D();
-      const std::optional<BsdfSample> first = bsdf.sample(wo, uLobe, u, TransportMode::Radiance);
+      const std::optional<BsdfSample> first = bsdf.sample(wo, 0.5f, sampler.next2D(), TransportMode::Radiance);
       if (!first) continue;
       Rgb weight = throughput * first->weight * share;
       Ray ray{scene_.spawnRayOrigin(point, first->direction), first->direction};
@@ -131,8 +130,8 @@ class PhotonMapWorker final : public PixelWorker {
         const Vec3 back = -normalize(ray.direction);
         const Rgb color = scene_.baseColor(at);
         const Bsdf atBsdf(material.kind, color, material.ior, at.shadingNormal, at.geometricNormal);
-        const float uAtLobe = rng.next1D();
-        const Vec2 uAt = rng.next2D();
+        const float uAtLobe = sampler.next2D().x;
+        const Vec2 uAt = sampler.next2D();
         if (!atBsdf.isSpecular()) {
           parts.indirect += weight * globalRadiance(at, back, color);
           break;

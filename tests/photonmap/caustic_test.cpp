@@ -72,8 +72,8 @@ TEST(PhotonMapCaustic, TheFocusedSpotMatchesThePathTracer) {
                   .image);
   std::printf("photon map: mean %.4f (path %.4f), concentration %.3f (path %.3f)\n", m.mean, kPathMean,
               m.concentration, kPathConcentration);
-  // Measured: +5% (the estimate's disks, 3 mm in the spot, spread its edge) and 0.89 of the
-  // concentration; the camera's 16k samples add 1-2% of noise.
+  // Measured (20 neighbours): +0.8%, and 0.93 of the concentration (the estimate's disks,
+  // 2-3 mm in the spot, spread its edge a little); 50 neighbours gave +4% and 0.87.
   EXPECT_NEAR(m.mean / kPathMean, 1.0, 0.1);
   EXPECT_NEAR(m.concentration / kPathConcentration, 1.0, 0.25);
 }

@@ -35,7 +35,7 @@ TEST(PhotonMapFurnace, EveryPixelShowsLeOverOneMinusRhoWithinTheEstimatesBias) {
   double mean = 0;
   for (int c = 0; c < 3; ++c) mean += regionMean(image, 0, 0, 24, 16, c) / 3;
   std::printf("furnace 0.5: image mean %.4f (exact 2)\n", mean);
-  // Measured +0.16% at these counts (seed 1); the bound allows for the estimate's bias at the
+  // Measured +0.37% at these counts (seed 1, 20 neighbours; 50: +0.16%); the bound allows for the estimate's bias at the
   // room's edges and corners, where disks cut by an edge hold fewer photons than their area
   // says, 2.5%, the noise of 1536 samples being 0.3%.
   EXPECT_NEAR(mean, 2.0, 0.05);
