@@ -24,7 +24,7 @@ namespace twopass::bench {
 namespace fs = std::filesystem;
 namespace IBA = OIIO::ImageBufAlgo;
 
-inline const char* const kMethods[] = {"firstpass", "final", "guided", "path", "radiosity"};
+inline const char* const kMethods[] = {"firstpass", "final", "guided", "path", "radiosity", "photonmap"};
 inline const std::string kFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 struct Measurement {
@@ -47,7 +47,8 @@ inline const std::map<std::string, Colour> kMethodColours = {{"firstpass", {0.55
                                                      {"final", {0.85f, 0.15f, 0.1f}},
                                                      {"guided", {0.1f, 0.55f, 0.15f}},
                                                      {"path", {0.1f, 0.3f, 0.85f}},
-                                                     {"radiosity", {0.85f, 0.55f, 0.05f}}};
+                                                     {"radiosity", {0.85f, 0.55f, 0.05f}},
+                                                     {"photonmap", {0.6f, 0.2f, 0.7f}}};
 
 inline bool drawText(OIIO::ImageBuf& buf, int x, int y, const std::string& text, int size, Colour colour,
               IBA::TextAlignX align = IBA::TextAlignX::Left) {

@@ -6,7 +6,7 @@
 //   build-chart/speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]
 //       [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]
 //       [--methods firstpass,final,guided,path] [--seed N] [--seeds K]
-// (--methods may add radiosity, the lecture's progressive-refinement baseline.)
+// (--methods may add radiosity and photonmap, the lecture's baselines.)
 //
 // With --seeds K every point is rendered K times, with seeds N .. N + K - 1; the CSV and the
 // chart give the means and the standard error of the mean relative MSE (error bars). Each
@@ -66,7 +66,7 @@ struct Options {
 const char* const kUsage =
     "usage: speed_accuracy SCENE [--camera C] [--resolution WxH] [--budgets 1,2,4,8]\n"
     "         [--reference FILE | --reference-spp N] [--pass1-share S] [--out DIR] [--name NAME]\n"
-    "         [--methods firstpass,final,guided,path,radiosity] [--seed N] [--seeds K]\n"
+    "         [--methods firstpass,final,guided,path,radiosity,photonmap] [--seed N] [--seeds K]\n"
     "Renders SCENE with every method at each wall-clock budget (seconds), compares each image with a\n"
     "path-traced reference (cached in bench/cache unless --reference is given) and writes NAME.csv,\n"
     "NAME-chart.png and NAME-sheet.png to DIR (default bench/charts). Defaults: 160x90, budgets\n"
@@ -126,7 +126,7 @@ Options parseOptions(int argc, char** argv) {
       std::stringstream list(value());
       for (std::string item; std::getline(list, item, ',');) {
         if (std::find(std::begin(kMethods), std::end(kMethods), item) == std::end(kMethods))
-          throw InputError("unknown method " + item + " (firstpass, final, guided, path, radiosity)");
+          throw InputError("unknown method " + item + " (firstpass, final, guided, path, radiosity, photonmap)");
         options.methods.push_back(item);
       }
     }

@@ -64,6 +64,9 @@ RenderRequest renderRequestFrom(const RenderOptions& options) {
   request.pass1TimeShare = options.pass1TimeShare;
   request.previewEvery = options.previewEvery;
   request.radiosity = {options.elementSize, options.unshotFraction, options.ambient};
+  request.photonMap = {options.photons, options.causticPhotons, options.neighbours, options.maxRadius,
+                       options.photonFilter ? std::optional(PhotonFilter(*options.photonFilter)) : std::nullopt,
+                       options.gatherRays};
   Pass2Settings& gather = request.gather;
   if (options.alpha) gather.alpha = *options.alpha;
   // A share asked for is a fixed share, unless the adaptive one is asked for too.

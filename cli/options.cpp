@@ -228,6 +228,32 @@ OptionTable<RenderOptions> makeRenderTable() {
        .methods = kRadiosityMethods,
        .help = "add Cohen et al.'s ambient term for the unshot light to the image (default {default})",
        .set = [](R& o, const OptionValue& v) { o.ambient = v.text == "on"; }},
+      // From here on the photon-map baseline's options: usage() starts their section there.
+      {.names = {"--photons"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, uint64_t(1) << 32},
+       .defaultShown = formatWhole(PhotonMapSettings{}.globalPhotons), .methods = kPhotonMapMethods,
+       .help = "photons stored in the global map (default {default}; under --time at most this many)",
+       .set = assign(&R::photons)},
+      {.names = {"--caustic-photons"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {0, uint64_t(1) << 32},
+       .defaultShown = formatWhole(PhotonMapSettings{}.causticPhotons), .methods = kPhotonMapMethods,
+       .help = "photons stored in the caustic map, emitted until it holds them or " +
+               std::to_string(PhotonMapSettings::kCausticEmissionFactor) + " times as many left the lights "
+               "(default {default})",
+       .set = assign(&R::causticPhotons)},
+      {.names = {"--neighbours"}, .kind = ValueKind::Whole, .valueName = "K", .whole = {1, 4096},
+       .defaultShown = std::to_string(PhotonMapSettings{}.neighbours), .methods = kPhotonMapMethods,
+       .help = "nearest photons per radiance estimate (default {default})", .set = assign(&R::neighbours)},
+      {.names = {"--max-radius"}, .kind = ValueKind::Float, .valueName = "METRES", .real = {1e-6, 1e6},
+       .defaultShown = "the scene's bounding diagonal / " + formatNumber(PhotonMapSettings::kDiagonalsPerRadius),
+       .methods = kPhotonMapMethods, .help = "largest radius of a radiance estimate (default {default})",
+       .set = assign(&R::maxRadius)},
+      {.names = {"--photon-filter"}, .kind = ValueKind::Choice, .choices = {"cone", "epanechnikov"},
+       .defaultShown = "cone", .methods = kPhotonMapMethods,
+       .help = "kernel of the radiance estimate (default {default})",
+       .set = [](R& o, const OptionValue& v) { o.photonFilter = v.choice; }},
+      {.names = {"--gather-rays"}, .kind = ValueKind::Whole, .valueName = "N", .whole = {1, 4096},
+       .defaultShown = "1", .methods = kPhotonMapMethods,
+       .help = "final-gather rays per pixel sample into the global map (default {default})",
+       .set = assign(&R::gatherRays)},
   });
   return table;
 }
@@ -461,6 +487,8 @@ std::string usage() {
   out += "\ntwo-pass options (render --method final|guided|firstpass, and pass1):\n";
   for (; k < table.size() && table[k].methods != kRadiosityMethods; ++k) appendRenderEntry(out, table[k]);
   out += "\nradiosity options (render --method radiosity; see cli/README.md):\n";
+  for (; k < table.size() && table[k].methods != kPhotonMapMethods; ++k) appendRenderEntry(out, table[k]);
+  out += "\nphoton map options (render --method photonmap; see cli/README.md):\n";
   for (; k < table.size(); ++k) appendRenderEntry(out, table[k]);
   out += "\nfarm options (every render option passes through to the frames; see cli/README.md):\n";
   for (const auto& [head, help] : farmOptionHelp()) appendEntry(out, head, help);

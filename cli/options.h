@@ -61,6 +61,12 @@ struct RenderOptions {
   std::optional<float> elementSize;       // metres
   std::optional<double> unshotFraction;   // stop at this unshot fraction of the emitted power
   bool ambient = true;                    // the ambient term in the image
+  // photonmap: unset takes PhotonMapSettings' and PhotonMapImageSettings' defaults.
+  std::optional<uint64_t> photons, causticPhotons;
+  std::optional<int> neighbours;
+  std::optional<float> maxRadius;         // metres
+  std::optional<size_t> photonFilter;     // index into {cone, epanechnikov}
+  std::optional<int> gatherRays;
 };
 
 // `twopass pass1 SCENE -o FILE`: compute and save the view-independent solution.
@@ -121,6 +127,7 @@ inline constexpr MethodSet kGatherMethods = kGatherOptions;
 inline constexpr MethodSet kTwoPassMethods = kPass1Options;
 inline constexpr MethodSet kAllMethods = kCommonOptions;
 inline constexpr MethodSet kRadiosityMethods = kRadiosityOptions;
+inline constexpr MethodSet kPhotonMapMethods = kPhotonMapOptions;
 MethodSet methodFromName(const std::string& name);  // the families it reads; 0 for no method
 
 // Without --resolution the image is this wide, its height from the camera's aspect ratio.

@@ -9,6 +9,7 @@
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
 #include "radiosity/radiosity_image.h"
+#include "render/photonmap_frame.h"
 #include "render/two_pass_budget.h"
 
 namespace twopass {
@@ -214,7 +215,7 @@ FrameResult renderRadiosityFrame(MethodContext& c) {
 FrameResult renderFinalFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Final); }
 FrameResult renderGuidedFrame(MethodContext& c) { return renderGatherFrame(c, GatherMode::Guided); }
 
-constexpr std::array<RenderMethod, 5> kMethods{{
+constexpr std::array<RenderMethod, 6> kMethods{{
     {"final", "pass 1 + final gather",
      kCommonOptions | kPass1Options | kGatherOptions | kFinalGatherOptions, renderFinalFrame, true},
     {"guided", "unbiased, link-guided", kCommonOptions | kPass1Options | kGatherOptions, renderGuidedFrame, true},
@@ -223,6 +224,8 @@ constexpr std::array<RenderMethod, 5> kMethods{{
     {"path", "the reference path tracer", kCommonOptions, renderPathFrame, true},
     {"radiosity", "the lecture's progressive-refinement radiosity, a baseline", kCommonOptions | kRadiosityOptions,
      renderRadiosityFrame},
+    {"photonmap", "Jensen's photon mapping with a final gather, a baseline", kCommonOptions | kPhotonMapOptions,
+     renderPhotonMapFrame},
 }};
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "core/cancel.h"
 #include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/gather_mixture.h"
+#include "photonmap/photon_tracer.h"
 #include "radiosity/radiosity_solver.h"
 #include "render/render_request.h"
 #include "scene/render_scene.h"
@@ -24,6 +25,7 @@ struct SharedPasses {
   std::optional<Pass1Solution> solution;
   std::optional<GatherMixture> tables;
   std::optional<RadiositySolution> radiosity;  // view-independent too: solved once per run
+  std::optional<PhotonMaps> photonMaps;        // so are the photon maps: traced once per run
 };
 
 struct MethodContext {
@@ -46,6 +48,7 @@ enum MethodOptions : uint8_t {
   kFinalGatherOptions = 8,  // final's reads of pass 1 (short rays, stand-ins)
   kPreviewOptions = 16,     // images of pass 1 while it runs
   kRadiosityOptions = 32,   // the radiosity baseline's mesh, stopping and ambient term
+  kPhotonMapOptions = 64,   // the photon-map baseline's photon counts, estimates and gather
 };
 
 struct RenderMethod {

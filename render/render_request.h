@@ -14,6 +14,7 @@
 #include "image/rendered_image.h"
 #include "pass1_solution/pass1_solution.h"
 #include "pass2_gather/pass2_settings.h"
+#include "photonmap/photon_map_settings.h"
 #include "scene/scene_description.h"
 
 namespace twopass {
@@ -33,6 +34,16 @@ struct RadiosityRequest {
   bool ambient = true;                   // the ambient term in the image
 };
 
+// The photon-map baseline as the user sets it; unset: PhotonMapSettings' and
+// PhotonMapImageSettings' defaults.
+struct PhotonMapRequest {
+  std::optional<uint64_t> globalPhotons, causticPhotons;
+  std::optional<int> neighbours;
+  std::optional<float> maxRadius;  // metres
+  std::optional<PhotonFilter> filter;
+  std::optional<int> gatherRays;
+};
+
 struct RenderRequest {
   std::string method = "final";         // a name of renderMethods()
   std::optional<int> samplesPerPixel;   // default: the method's (unlimited under a time budget)
@@ -49,6 +60,7 @@ struct RenderRequest {
   // (size, samples, time, depth, seed) are ignored: they come from the request and the frame.
   Pass2Settings gather;
   RadiosityRequest radiosity;  // --method radiosity (its shading is smoothShading)
+  PhotonMapRequest photonMap;  // --method photonmap
 };
 
 struct FrameRequest {
