@@ -20,6 +20,9 @@ struct PhotonMapSettings {
   // The caustic pass stops after emitting this many times causticPhotons even if the map is
   // not full (scenes where little light reaches glass or mirrors).
   static constexpr uint64_t kCausticEmissionFactor = 40;
+  // The global pass's cap likewise: a scene whose light mostly escapes (open to the sky) ends
+  // with fewer photons instead of tracing forever.
+  static constexpr uint64_t kGlobalEmissionFactor = 100;
   // Nearest photons per radiance estimate, within maxRadius. At equal time on the Cornell box
   // 10 and 20 measured alike, 50 twice their error (the queries cost the samples).
   int neighbours = 20;

@@ -194,7 +194,8 @@ PhotonMaps tracePhotonMaps(const RenderScene& scene, const LightSampler& lights,
   };
   std::vector<Photon> global, caustic;
   if (lit)
-    global = traceMap(scene, lights, settings, kGlobalMapKey, settings.globalPhotons, UINT64_MAX,
+    global = traceMap(scene, lights, settings, kGlobalMapKey, settings.globalPhotons,
+                      settings.globalPhotons * PhotonMapSettings::kGlobalEmissionFactor,
                       deadlineAfter(budget * (caustics ? kGlobalTimeShare : 1.0)), cancel, progress, s, &s.globalEmitted);
   if (caustics) {
     const double left = budget - std::chrono::duration<double>(Clock::now() - start).count();

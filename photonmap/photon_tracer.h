@@ -50,7 +50,8 @@ float defaultPhotonRadius(const RenderScene& scene);
 
 // Traces both maps and builds their kd-trees. With a time budget, photons are shot in
 // batches until it is spent (the global map's share first, then the caustic map's) or the
-// counts are stored; `cancel` stops it between batches (then statistics.interrupted).
+// counts are stored; each map stops at its emission cap too (PhotonMapSettings); `cancel`
+// stops it between batches (then statistics.interrupted).
 PhotonMaps tracePhotonMaps(const RenderScene& scene, const LightSampler& lights, const PhotonMapSettings& settings,
                            const ProgressCallback& progress = {}, const CancelToken* cancel = nullptr);
 
