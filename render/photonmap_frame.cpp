@@ -65,7 +65,8 @@ FrameResult renderPhotonMapFrame(MethodContext& c) {
   render.interrupted |= interruptedBefore;
   const PhotonStatistics& s = maps.statistics;
   const std::string caustic =
-      !s.hasSpecular ? "caustic map empty (no mirror or glass)"
+      !s.hasSpecular                     ? "caustic map empty (no mirror or glass)"
+      : maps.settings.causticPhotons == 0 ? "no caustic map (--caustic-photons 0)"
                      : std::to_string(maps.caustic.size()) + " caustic of " + std::to_string(s.causticEmitted) + " emitted";
   const std::string summary =
       "photons: " + std::to_string(maps.global.size()) + " global of " + std::to_string(s.globalEmitted) +

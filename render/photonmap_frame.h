@@ -7,8 +7,9 @@
 namespace twopass {
 
 // Under --time, the share of the (first) frame's budget spent tracing photons; the image
-// takes the rest. Cornell box and kitchen: bench/PHOTONMAP.md.
-inline constexpr double kPhotonTraceShare = 0.25;
+// takes the rest. At 2 and 4 s on the kitchen 0.1 gave 0.65 and 0.73 of 0.25's relative MSE
+// (0.5: 1.5 and 1.0); on the caustic scene 1.0 and 1.2 (bench/PHOTONMAP.md).
+inline constexpr double kPhotonTraceShare = 0.1;
 
 FrameResult renderPhotonMapFrame(MethodContext& context);
 
