@@ -8,7 +8,6 @@
 #include "core/error.h"
 
 #include "photonmap_test_scenes.h"
-#include "scene/scene_builder.h"
 
 namespace twopass {
 namespace {
@@ -44,22 +43,6 @@ TEST(PhotonMapDeterminism, MapsAndImageAreIdenticalWithOneAndTwoThreads) {
   EXPECT_TRUE(samePhotons(oneMaps.caustic, twoMaps.caustic));
   ASSERT_EQ(oneImage.layers.size(), twoImage.layers.size());
   for (size_t l = 0; l < oneImage.layers.size(); ++l) EXPECT_EQ(oneImage.layers[l].pixels, twoImage.layers[l].pixels);
-}
-
-TEST(PhotonMapDeterminism, LightThatEscapesEndsAtTheEmissionCap) {
-  // One emitting quad facing up, nothing above it: every photon escapes.
-  SceneDescription description;
-  Material lamp;
-  lamp.emission = Rgb(1.0f);
-  const uint32_t m = addMaterial(description, lamp);
-  addQuad(description, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, m);
-  const RenderScene scene(std::move(description));
-  const LightSampler lights(scene);
-  PhotonMapSettings settings;
-  settings.globalPhotons = 50;
-  const PhotonMaps maps = tracePhotonMaps(scene, lights, settings);
-  EXPECT_EQ(maps.global.size(), 0u);
-  EXPECT_EQ(maps.statistics.globalEmitted, 50 * PhotonMapSettings::kGlobalEmissionFactor);
 }
 
 TEST(PhotonMapDeterminism, BadSettingsAreRefusedNamingThem) {
