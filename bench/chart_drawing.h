@@ -48,7 +48,7 @@ inline const std::map<std::string, Colour> kMethodColours = {{"firstpass", {0.55
                                                      {"guided", {0.1f, 0.55f, 0.15f}},
                                                      {"path", {0.1f, 0.3f, 0.85f}},
                                                      {"radiosity", {0.85f, 0.55f, 0.05f}},
-                                                     {"photonmap", {0.6f, 0.2f, 0.7f}}};
+                                                     {"photonmap", {0.55f, 0.2f, 0.75f}}};
 
 inline bool drawText(OIIO::ImageBuf& buf, int x, int y, const std::string& text, int size, Colour colour,
               IBA::TextAlignX align = IBA::TextAlignX::Left) {
