@@ -121,6 +121,7 @@ inline void drawChart(const std::vector<Measurement>& results, const std::string
     std::vector<const Measurement*> curve;
     for (const Measurement& m : results)
       if (m.method == method && m.error.relativeMse > 0 && std::isfinite(m.error.relativeMse)) curve.push_back(&m);
+    if (curve.empty()) continue;  // a method not measured has no line in the legend either
     std::sort(curve.begin(), curve.end(), [](auto* a, auto* b) { return a->wall < b->wall; });
     for (size_t i = 1; i < curve.size(); ++i)
       thickLine(chart, px(curve[i - 1]->wall), py(curve[i - 1]->error.relativeMse), px(curve[i]->wall),

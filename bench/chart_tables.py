@@ -66,10 +66,15 @@ def path_error_at(path_points, wall):
     return math.exp(math.log(e0) + slope * (math.log(wall) - math.log(t0)))
 
 
+def reference_noise(path, reference_spp):
+    """The reference's variance part of relative MSE, from path's points."""
+    estimates = [float(r["rel_mse"]) * int(r["spp"]) / (reference_spp + int(r["spp"])) for r in path.values()]
+    return sum(estimates) / len(estimates)
+
+
 def reference_noise_table(rows, path, methods, reference_spp):
     """The reference's own noise, estimated from path's points, and the ratios without it."""
-    estimates = [float(r["rel_mse"]) * int(r["spp"]) / (reference_spp + int(r["spp"])) for r in path.values()]
-    noise = sum(estimates) / len(estimates)
+    noise = reference_noise(path, reference_spp)
     print()
     print(f"Reference noise (its variance part of relative MSE, from path's points at {reference_spp} spp): "
           f"{noise:.3g}")
@@ -90,21 +95,29 @@ def reference_noise_table(rows, path, methods, reference_spp):
         print(f"| {budget:g} | " + " | ".join(cells) + " |")
 
 
-def baseline_table(rows):
-    """Baseline / final relative MSE at equal budget, and the biases (issue 27's target)."""
+def baseline_table(rows, noise=0.0):
+    """Baseline / final relative MSE at equal budget, and the biases (issue 27's target); with the
+    reference's noise `noise` taken out of both where it is given."""
     baselines = [m for m in ("radiosity", "photonmap") if any(r["method"] == m for r in rows)]
     final = {float(r["budget_s"]): r for r in rows if r["method"] == "final"}
     if not baselines or not final:
         return
     print()
-    print("| budget s |" + "".join(f" {m} / final, rel. MSE |" for m in baselines) + " final bias |" +
+    what = ", reference noise taken out" if noise > 0 else ""
+    print("| budget s |" + "".join(f" {m} / final, rel. MSE{what} |" for m in baselines) + " final bias |" +
           "".join(f" {m} bias |" for m in baselines))
     print("|---:|" + "---:|" * (2 * len(baselines) + 1))
     for budget in sorted(final):
         ratios, biases = [], []
         for m in baselines:
             point = next((r for r in rows if r["method"] == m and float(r["budget_s"]) == budget), None)
-            ratios.append(f"{float(point['rel_mse']) / float(final[budget]['rel_mse']):.1f}x" if point else "-")
+            excess = float(final[budget]["rel_mse"]) - noise
+            if point is None:
+                ratios.append("-")
+            elif excess <= 0:
+                ratios.append("(final within the reference's noise)")
+            else:
+                ratios.append(f"{(float(point['rel_mse']) - noise) / excess:.1f}x")
             biases.append(f"{100 * float(point['mean_rel_bias']):+.2f}%" if point else "-")
         final_bias = f"{100 * float(final[budget]['mean_rel_bias']):+.2f}%"
         print(f"| {budget:g} | " + " | ".join(ratios) + f" | {final_bias} | " + " | ".join(biases) + " |")
@@ -152,6 +165,7 @@ def main():
         print(f"| {budget:g} | " + " | ".join(cells) + " |")
     if reference_spp:
         reference_noise_table(rows, path, methods, reference_spp)
+        baseline_table(rows, reference_noise(path, reference_spp))
 
 
 if __name__ == "__main__":

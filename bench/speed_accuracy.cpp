@@ -62,6 +62,7 @@ struct Options {
   uint64_t seed = 1;
   int seeds = 1;
   std::vector<std::string> methods{"firstpass", "final", "guided", "path"};
+  fs::path redraw;  // a CSV this program wrote: draw its chart again, render nothing
 };
 
 const char* const kUsage =
@@ -71,7 +72,8 @@ const char* const kUsage =
     "Renders SCENE with every method at each wall-clock budget (seconds), compares each image with a\n"
     "path-traced reference (cached in bench/cache unless --reference is given) and writes NAME.csv,\n"
     "NAME-chart.png and NAME-sheet.png to DIR (default bench/charts). Defaults: 160x90, budgets\n"
-    "1,2,4,8,16, reference 2048 spp, seed 1, one seed per point.\n";
+    "1,2,4,8,16, reference 2048 spp, seed 1, one seed per point. --redraw draws a CSV's chart again.\n";
+
 
 // A whole-string number for an option, or an error naming the option.
 template <typename T>
@@ -84,6 +86,31 @@ T numberFor(const std::string& option, const std::string& text) {
   if (!(in >> value) || !in.eof() || (std::is_floating_point_v<T> && !std::isfinite(double(value))))
     throw InputError(option + " wants a number, got '" + text + "'");
   return value;
+}
+
+// The measurements of a CSV written below (its columns in that order).
+std::vector<Measurement> readMeasurements(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read " + path.string());
+  std::vector<Measurement> results;
+  std::string line;
+  std::getline(in, line);  // the header
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::vector<std::string> cells;
+    std::stringstream fields(line);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    if (cells.size() != 11) throw InputError(path.string() + ":" + std::to_string(row) + ": wants 11 columns");
+    Measurement m;
+    m.method = cells[0];
+    m.budget = numberFor<double>("budget_s", cells[1]), m.wall = numberFor<double>("wall_s", cells[2]);
+    m.pass1 = numberFor<double>("pass1_s", cells[3]), m.spp = numberFor<int>("spp", cells[4]);
+    m.error.relativeMse = numberFor<double>("rel_mse", cells[5]), m.error.rmse = numberFor<double>("rmse", cells[6]);
+    m.error.meanRelativeBias = numberFor<double>("mean_rel_bias", cells[7]);
+    m.particles = numberFor<uint64_t>("pass1_particles", cells[8]), m.seeds = numberFor<int>("seeds", cells[9]);
+    m.relativeMseStdErr = numberFor<double>("rel_mse_stderr", cells[10]);
+    results.push_back(m);
+  }
+  return results;
 }
 
 Options parseOptions(int argc, char** argv) {
@@ -122,6 +149,7 @@ Options parseOptions(int argc, char** argv) {
       options.seeds = numberFor<int>(arg, value());
       if (options.seeds < 1 || options.seeds > 100) throw InputError("--seeds wants 1 to 100");
     }
+    else if (arg == "--redraw") options.redraw = value();
     else if (arg == "--methods") {
       options.methods.clear();
       std::stringstream list(value());
@@ -133,6 +161,10 @@ Options parseOptions(int argc, char** argv) {
     }
     else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
     else options.scene = arg;
+  }
+  if (!options.redraw.empty()) {
+    if (options.name.empty()) options.name = options.redraw.stem().string();
+    return options;
   }
   if (options.scene.empty()) throw InputError(std::string("no scene given\n") + kUsage);
   if (options.pass1Share < 0 || options.pass1Share >= 1) throw InputError("--pass1-share must be in (0, 1)");
@@ -279,6 +311,13 @@ RenderedImage obtainReference(const View& view) {
 
 int run(int argc, char** argv) {
   const Options options = parseOptions(argc, argv);
+  if (!options.redraw.empty()) {
+    drawChart(readMeasurements(options.redraw),
+              options.name + ", " + std::to_string(options.width) + "x" + std::to_string(options.height),
+              options.outDir / (options.name + "-chart.png"));
+    std::cerr << "wrote " << options.name << "-chart.png\n";
+    return 0;
+  }
   const SceneDescription description = loadGltfScene(options.scene);
   const Camera camera = selectCamera(description, options.camera);
   const RenderScene scene(description);
