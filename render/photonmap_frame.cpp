@@ -5,14 +5,13 @@
 #include <string>
 
 #include "photonmap/photonmap_image.h"
+#include "render/method_frame.h"
 #include "scene/light_sampler.h"
 
 namespace twopass {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 std::string megabytes(size_t bytes) {
   const std::string text = std::to_string(double(bytes) / (1 << 20));
@@ -45,10 +44,7 @@ FrameResult renderPhotonMapFrame(MethodContext& c) {
   }
   const PhotonMaps& maps = *c.shared.photonMaps;
   PhotonMapImageSettings settings;
-  settings.width = c.frame.width;
-  settings.height = c.frame.height;
-  settings.maxDepth = c.request.maxDepth;
-  settings.seed = frameSeed(c.request.seed, c.frame.frame);
+  setFrame(settings, c);
   settings.gatherRays = asked.gatherRays.value_or(settings.gatherRays);
   if (budget > 0) {
     settings.timeBudgetSeconds = std::max(1e-3, budget - secondsSince(c.start));
@@ -73,13 +69,7 @@ FrameResult renderPhotonMapFrame(MethodContext& c) {
       " emitted, " + caustic + ", " + megabytes(maps.bytes()) +
       (computed ? " in " + std::to_string(s.tracingSeconds + s.buildSeconds) + " s" : " (the first frame's)") +
       "; image " + std::to_string(render.samplesPerPixel) + " spp in " + std::to_string(render.seconds) + " s";
-  FrameResult result;
-  result.image = std::move(render.image);
-  result.summary = summary;
-  result.interrupted = render.interrupted;
-  result.samplesPerPixel = render.samplesPerPixel;
-  result.renderSeconds = render.seconds;
-  result.wallSeconds = secondsSince(c.start);
+  FrameResult result = frameResult(std::move(render), c, summary);
   result.pass1Reused = !computed;
   return result;
 }

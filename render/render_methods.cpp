@@ -9,6 +9,7 @@
 #include "pass2_gather/gather_integrator.h"
 #include "path_tracer/path_integrator.h"
 #include "radiosity/radiosity_image.h"
+#include "render/method_frame.h"
 #include "render/photonmap_frame.h"
 #include "render/two_pass_budget.h"
 
@@ -19,8 +20,6 @@ using Clock = std::chrono::steady_clock;
 
 // --preview-every rewrites the image while pass 1 runs: cheap, edges may alias.
 constexpr int kPreviewSamples = 4;
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 enum class Pass1Origin { Computed, Loaded, EarlierFrame };
 
@@ -50,33 +49,12 @@ std::string describePass1(const Pass1Solution& solution, Pass1Origin origin) {
                                               : " in " + std::to_string(s.seconds) + " s");
 }
 
-// The frame's size and the request's depth and seed; the sample count and time are each
-// method's to choose.
-void setFrame(CameraRenderSettings& settings, const MethodContext& c) {
-  settings.width = c.frame.width;
-  settings.height = c.frame.height;
-  settings.maxDepth = c.request.maxDepth;
-  settings.seed = frameSeed(c.request.seed, c.frame.frame);
-}
-
 FirstPassImageSettings firstPassSettings(const MethodContext& c, int samplesPerPixel) {
   FirstPassImageSettings settings;
   setFrame(settings, c);
   settings.samplesPerPixel = samplesPerPixel;
   settings.smooth = c.request.smoothShading;
   return settings;
-}
-
-FrameResult frameResult(CameraRenderResult&& render, const MethodContext& c, std::string summary) {
-  FrameResult result;
-  result.image = std::move(render.image);
-  result.summary = std::move(summary);
-  result.interrupted = render.interrupted;
-  result.samplesPerPixel = render.samplesPerPixel;
-  result.renderSeconds = render.seconds;
-  result.wallSeconds = secondsSince(c.start);
-  if (c.shared.solution) result.pass1 = c.shared.solution->statistics;
-  return result;
 }
 
 FrameResult renderPathFrame(MethodContext& c) {
